@@ -403,7 +403,7 @@ fn tournament(pop: &[Individual], rng: &mut Rng) -> usize {
         Ordering::Less => a,
         Ordering::Greater => b,
         Ordering::Equal => {
-            if rng.uniform() < 0.5 {
+            if rng.coin() {
                 a
             } else {
                 b
@@ -646,6 +646,7 @@ fn make_offspring<P: Problem + ?Sized>(
     let (px, pmu) = (Powers::new(s.crossover_eta), Powers::new(s.mutation_eta));
     let start = out.len();
     let mut draws: Vec<(usize, f64, bool)> = Vec::with_capacity(nv);
+    let mut mutation = MutationSkips::new(pm, rng);
     let mut attempts = 0usize;
     while out.len() - start < n {
         attempts += 1;
@@ -654,15 +655,26 @@ fn make_offspring<P: Problem + ?Sized>(
         let mut c1 = fresh_member(p1, spare);
         let mut c2 = fresh_member(p2, spare);
         if rng.uniform() < s.crossover_probability {
-            // Random draws first (in the stream's order), arithmetic second: the variables'
-            // SBX computations are then independent of each other and of unpredictable
-            // branches, so their long square-root chains overlap.
+            // Random draws first, arithmetic second: the variables' SBX computations are
+            // then independent of each other and of unpredictable branches, so their long
+            // dependency chains overlap. The per-variable exchange coins (probability ½)
+            // are the bits of one word per 64 variables, visited set bit by set bit (no
+            // branch on a coin); each crossed variable's spread draw and swap coin come
+            // from one word.
             draws.clear();
-            for v in 0..nv {
-                if rng.uniform() < 0.5 && sbx_applies(p1[v], p2[v], lo[v], hi[v]) {
-                    let u = rng.uniform();
-                    let swap = rng.uniform() < 0.5;
-                    draws.push((v, u, swap));
+            for base in (0..nv).step_by(64) {
+                let width = (nv - base).min(64);
+                let mut mask = rng.next_u64();
+                if width < 64 {
+                    mask &= (1u64 << width) - 1;
+                }
+                while mask != 0 {
+                    let v = base + mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    if sbx_applies(p1[v], p2[v], lo[v], hi[v]) {
+                        let (u, swap) = rng.uniform_and_coin();
+                        draws.push((v, u, swap));
+                    }
                 }
             }
             for &(v, u, swap) in &draws {
@@ -672,11 +684,9 @@ fn make_offspring<P: Problem + ?Sized>(
             }
         }
         for c in [&mut c1.x, &mut c2.x] {
-            for v in 0..nv {
-                if rng.uniform() < pm {
-                    c[v] = polynomial_mutation(c[v], lo[v], hi[v], &pmu, rng);
-                }
-            }
+            mutation.for_each_hit(c.len(), rng, |v, rng| {
+                c[v] = polynomial_mutation(c[v], lo[v], hi[v], &pmu, rng);
+            });
         }
         // A child equal to a parent (no crossover and no mutation hit it, ~3 % of children)
         // would only duplicate a member: drop it, as pymoo's duplicate elimination does. The
@@ -692,6 +702,58 @@ fn make_offspring<P: Problem + ?Sized>(
     }
     while out.len() - start > n {
         spare.push(out.pop().expect("more than n children"));
+    }
+}
+
+/// Which variables polynomial mutation hits, each independently with probability p: instead
+/// of one coin per variable (≈ 3 000 draws per generation at p = 1/30 for ≈ 100 hits), the
+/// gaps between hits are drawn — geometric, P(gap ≥ j) = (1 − p)^j, by inversion
+/// ⌊ln U / ln(1 − p)⌋ — over the generation's children taken as one sequence of variables.
+/// The geometric law is memoryless, so this is the same distribution of hits as the coins.
+struct MutationSkips {
+    /// 1 / ln(1 − p) (finite, negative) for 0 < p < 1; 0 for p = 1 (every variable hit),
+    /// −∞ for p = 0 (none)
+    inv_log_q: f64,
+    /// variables still to pass before the next hit
+    gap: u64,
+}
+
+impl MutationSkips {
+    fn new(p: f64, rng: &mut Rng) -> Self {
+        let inv_log_q = if p >= 1.0 {
+            0.0
+        } else if p <= 0.0 {
+            f64::NEG_INFINITY
+        } else {
+            1.0 / (-p).ln_1p()
+        };
+        let mut m = MutationSkips { inv_log_q, gap: 0 };
+        m.gap = m.draw_gap(rng);
+        m
+    }
+
+    fn draw_gap(&self, rng: &mut Rng) -> u64 {
+        if self.inv_log_q == 0.0 {
+            return 0;
+        }
+        if self.inv_log_q == f64::NEG_INFINITY {
+            return u64::MAX;
+        }
+        // 1 − U ∈ (0, 1]: ln ≤ 0, times a negative factor ≥ 0; `as` saturates at u64::MAX.
+        ((1.0 - rng.uniform()).ln() * self.inv_log_q) as u64
+    }
+
+    /// Call `hit(v, rng)` for each hit variable v of the next `len` variables, in order.
+    fn for_each_hit(&mut self, len: usize, rng: &mut Rng, mut hit: impl FnMut(usize, &mut Rng)) {
+        let mut v = 0u64;
+        let len = len as u64;
+        while self.gap < len - v {
+            v += self.gap;
+            hit(v as usize, rng);
+            v += 1;
+            self.gap = self.draw_gap(rng);
+        }
+        self.gap -= len - v;
     }
 }
 
@@ -981,6 +1043,42 @@ mod tests {
                     x.powf(1.0 / (eta + 1.0)),
                     max_relative = 1e-14
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn mutation_gaps_hit_each_variable_independently_with_probability_p() {
+        // Per-position hit frequency p (5 sigma) and the number of hits per child against
+        // the binomial(len, p) mean and variance, across child boundaries.
+        let (p, len, children) = (0.1, 30, 40_000);
+        let mut rng = Rng::new(23);
+        let mut skips = MutationSkips::new(p, &mut rng);
+        let mut per_position = vec![0usize; len];
+        let mut per_child = Vec::with_capacity(children);
+        for _ in 0..children {
+            let mut k = 0usize;
+            skips.for_each_hit(len, &mut rng, |v, _| {
+                per_position[v] += 1;
+                k += 1;
+            });
+            per_child.push(k as f64);
+        }
+        let sigma = (p * (1.0 - p) / children as f64).sqrt();
+        for &c in &per_position {
+            let q = c as f64 / children as f64;
+            assert!((q - p).abs() < 5.0 * sigma, "{per_position:?}");
+        }
+        let mean = per_child.iter().sum::<f64>() / children as f64;
+        let var = per_child.iter().map(|k| (k - mean).powi(2)).sum::<f64>() / children as f64;
+        approx::assert_relative_eq!(mean, len as f64 * p, max_relative = 0.02);
+        approx::assert_relative_eq!(var, len as f64 * p * (1.0 - p), max_relative = 0.05);
+        for (p, expected) in [(0.0, 0), (1.0, len)] {
+            let mut skips = MutationSkips::new(p, &mut rng);
+            for _ in 0..3 {
+                let mut k = 0;
+                skips.for_each_hit(len, &mut rng, |_, _| k += 1);
+                assert_eq!(k, expected, "p = {p}");
             }
         }
     }
