@@ -130,6 +130,19 @@ fn bad_input_is_a_clear_error() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown preset"));
     let out = terrafmu()
+        .args([
+            "optimize",
+            "--test-problem",
+            "zdt1",
+            "--survival",
+            "nope",
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown --survival"));
+    let out = terrafmu()
         .args(["identify", "--data", "/nonexistent.csv"])
         .output()
         .unwrap();

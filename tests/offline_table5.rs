@@ -2,7 +2,7 @@
 //! the paper's Table 5: which table points the front dominates or matches within 2 %.
 //! Run with `--nocapture` to see the table; docs/offline.md quotes it.
 
-use terrafmu::offline::nsga2::{dominates, run};
+use terrafmu::offline::nsga2::{dominates, run, Settings, Survival};
 use terrafmu::offline::problem::{
     Objective, OutputConstraint, Preset, Quantity, WheelDesignProblem, DEFAULT_BASE,
 };
@@ -58,8 +58,16 @@ fn within(a: &[f64], b: &[f64], tol: f64) -> bool {
     a.iter().zip(b).all(|(x, y)| (x - y).abs() <= tol * y.abs())
 }
 
-fn compare(p: &WheelDesignProblem, title: &str) -> ((usize, usize, usize), usize) {
-    let r = run(p, &Preset::Ani2013Run1.settings(), &mut |_| {}).unwrap();
+fn compare(
+    p: &WheelDesignProblem,
+    survival: Survival,
+    title: &str,
+) -> ((usize, usize, usize), usize) {
+    let settings = Settings {
+        survival,
+        ..Preset::Ani2013Run1.settings()
+    };
+    let r = run(p, &settings, &mut |_| {}).unwrap();
     println!("\n{title}: front of {} designs", r.front.len());
     let front: Vec<Vec<f64>> = r.front.iter().map(|i| i.f.clone()).collect();
     // Table points projected on the problem's objectives (all three, or −DP, −TE).
@@ -108,12 +116,23 @@ fn compare(p: &WheelDesignProblem, title: &str) -> ((usize, usize, usize), usize
 #[test]
 fn run1_front_against_table5() {
     // The paper's formulation: W is an output of the angle-driven model, not fixed.
-    let (printed, modelled) = compare(&problem(ALL3.to_vec()), "run 1 as in the paper (W free)");
     // The optimiser must do at least as well as the paper's designs under our own model:
     // every table design, evaluated by the closed form with the identified soil, is
-    // dominated by or within 2 % of a member of our front.
-    assert_eq!(modelled, 10);
-    assert_eq!(printed, (10, 0, 0), "docs/offline.md states this result");
+    // dominated by or within 2 % of a member of our front — with either survival. Which
+    // printed points a 100-member front dominates depends on where its members fall:
+    // docs/offline.md states both results.
+    for (survival, expected) in [
+        (Survival::IterativeCrowding, (9, 0, 1)),
+        (Survival::Crowding, (10, 0, 0)),
+    ] {
+        let title = format!(
+            "run 1 as in the paper (W free), survival {}",
+            survival.name()
+        );
+        let (printed, modelled) = compare(&problem(ALL3.to_vec()), survival, &title);
+        assert_eq!(modelled, 10);
+        assert_eq!(printed, expected, "docs/offline.md states this result");
+    }
     // The same with the robot's load held (W within 36.75 N ± 2 %, the captions' load): the
     // fair comparison, since the free-W front buys pull with a heavier wheel load. With W
     // fixed, DTR = DP/W is DP again with the opposite sense (every point of the thin feasible
@@ -124,7 +143,11 @@ fn run1_front_against_table5() {
         min: Some(36.75 * 0.98),
         max: Some(36.75 * 1.02),
     });
-    let (printed, modelled) = compare(&p, "run 1 with W = 36.75 N ± 2 %, objectives DP, TE");
+    let (printed, modelled) = compare(
+        &p,
+        Survival::default(),
+        "run 1 with W = 36.75 N ± 2 %, objectives DP, TE",
+    );
     assert_eq!(modelled, 10);
     println!("load-held: printed {printed:?}");
 }

@@ -1,7 +1,7 @@
 //! `terrafmu optimize`: NSGA-II wheel design (or a standard test problem) and its outputs.
 
 use crate::offline::metrics::CompromiseRule;
-use crate::offline::nsga2::{run, Progress, Settings};
+use crate::offline::nsga2::{run, Progress, Settings, Survival};
 use crate::offline::plot::{scatter_png, Series};
 use crate::offline::problem::{Preset, ProblemFile, WheelDesignProblem};
 use crate::offline::report::{
@@ -43,6 +43,10 @@ pub struct OptimizeArgs {
     /// Population size (overrides)
     #[arg(long)]
     population: Option<usize>,
+    /// How survival cuts the front that does not fit: iterative-crowding (default; Kukkonen
+    /// & Deb 2006) | crowding (Deb et al. 2002). Overrides the problem file's
+    #[arg(long)]
+    survival: Option<String>,
     /// Output directory
     #[arg(long, default_value = "out/optimize")]
     out: PathBuf,
@@ -121,7 +125,7 @@ fn overlay_points(path: &Path) -> Result<Vec<(f64, f64, f64)>, String> {
     Ok(out)
 }
 
-fn settings_overrides(args: &OptimizeArgs, s: &mut Settings) {
+fn settings_overrides(args: &OptimizeArgs, s: &mut Settings) -> Result<(), String> {
     if let Some(v) = args.seed {
         s.seed = v;
     }
@@ -131,14 +135,19 @@ fn settings_overrides(args: &OptimizeArgs, s: &mut Settings) {
     if let Some(v) = args.population {
         s.population = v;
     }
+    if let Some(v) = &args.survival {
+        s.survival = Survival::from_name(v)
+            .ok_or_else(|| format!("unknown --survival {v:?} (iterative-crowding, crowding)"))?;
+    }
     s.parallel = args.parallel;
+    Ok(())
 }
 
 fn run_test_problem(args: &OptimizeArgs, name: &str) -> Result<(), String> {
     let p = TestProblem::from_name(name)
         .ok_or_else(|| format!("unknown test problem {name:?} (known: zdt1, zdt2, dtlz2)"))?;
     let mut s = Settings::default();
-    settings_overrides(args, &mut s);
+    settings_overrides(args, &mut s)?;
     let bar = progress_bar(args.quiet, s.generations);
     let t0 = Instant::now();
     let r = run(&p, &s, &mut |pr: &Progress| {
@@ -217,7 +226,7 @@ fn build_problem(args: &OptimizeArgs) -> Result<(WheelDesignProblem, Settings), 
             other => return Err(format!("unknown --model {other:?} (closed-form, integral)")),
         };
     }
-    settings_overrides(args, &mut settings);
+    settings_overrides(args, &mut settings)?;
     Ok((problem, settings))
 }
 

@@ -77,6 +77,40 @@ pub struct Settings {
     pub seed: u64,
     /// evaluate offspring on rayon's thread pool
     pub parallel: bool,
+    /// how the front that does not fit whole into the next population is cut
+    pub survival: Survival,
+}
+
+/// How survival cuts the first front that does not fit whole (the "split" front).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Survival {
+    /// Deb et al. (2002): crowding distances computed once, the most isolated kept.
+    Crowding,
+    /// Kukkonen & Deb (2006): remove the most crowded member one at a time, recomputing its
+    /// neighbours' crowding distances after each removal, until the rest fits. Gaps left by
+    /// a removal are seen by the next choice, so the kept set is spread more evenly
+    /// (higher hypervolume for the same budget). The default.
+    #[default]
+    IterativeCrowding,
+}
+
+impl Survival {
+    /// Parse `crowding` | `iterative-crowding` (file and CLI spelling).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "crowding" => Some(Survival::Crowding),
+            "iterative-crowding" => Some(Survival::IterativeCrowding),
+            _ => None,
+        }
+    }
+
+    /// The file and CLI spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            Survival::Crowding => "crowding",
+            Survival::IterativeCrowding => "iterative-crowding",
+        }
+    }
 }
 
 impl Default for Settings {
@@ -90,6 +124,7 @@ impl Default for Settings {
             mutation_eta: 20.0,
             seed: 1,
             parallel: false,
+            survival: Survival::default(),
         }
     }
 }
@@ -362,6 +397,106 @@ pub fn crowding_distance(objectives: &[&[f64]], front: &[usize]) -> Vec<f64> {
         }
     }
     dist
+}
+
+/// Iterative crowding-distance pruning (Kukkonen & Deb, "Improved pruning of non-dominated
+/// solutions based on crowding distance", CEC 2006): from the members `front` of
+/// `objectives`, remove the one with the smallest crowding distance, update the distances
+/// of its neighbours in every objective, and repeat until `keep` remain. Each objective is
+/// normalised by its range over the whole `front` (fixed during pruning); extremes have
+/// +∞ and go last. Ties remove the member later in `front`. Returns the kept positions in
+/// `front` (increasing) and their crowding distances among the kept members — what
+/// [`crowding_distance`] of the kept set would give, except that a removed extreme leaves
+/// the normalisation unchanged.
+pub fn prune_by_crowding(
+    objectives: &[&[f64]],
+    front: &[usize],
+    keep: usize,
+) -> (Vec<usize>, Vec<f64>) {
+    let n = front.len();
+    if keep >= n {
+        return ((0..n).collect(), crowding_distance(objectives, front));
+    }
+    if keep == 0 {
+        return (Vec::new(), Vec::new());
+    }
+    let m = objectives[front[0]].len();
+    const NONE: u32 = u32::MAX;
+    // Per objective k, at k·n + w: the value of position w and its neighbours in that
+    // objective's order (a doubly linked list that removals unlink).
+    let mut value = vec![0.0; m * n];
+    let mut prev = vec![NONE; m * n];
+    let mut next = vec![NONE; m * n];
+    let mut scale = vec![0.0; m];
+    let mut keyed: Vec<(i64, usize)> = Vec::with_capacity(n);
+    for k in 0..m {
+        keyed.clear();
+        keyed.extend(front.iter().enumerate().map(|(w, &i)| {
+            value[k * n + w] = objectives[i][k];
+            (total_order_key(objectives[i][k]), w)
+        }));
+        keyed.sort_unstable();
+        for pair in keyed.windows(2) {
+            next[k * n + pair[0].1] = pair[1].1 as u32;
+            prev[k * n + pair[1].1] = pair[0].1 as u32;
+        }
+        let range = value[k * n + keyed[n - 1].1] - value[k * n + keyed[0].1];
+        // a zero or non-finite range adds nothing, as in `crowding_distance`
+        scale[k] = if range > 0.0 && range.is_finite() {
+            1.0 / range
+        } else {
+            0.0
+        };
+    }
+    let distance = |w: usize, prev: &[u32], next: &[u32]| -> f64 {
+        let mut d = 0.0;
+        for k in 0..m {
+            let (p, q) = (prev[k * n + w], next[k * n + w]);
+            if p == NONE || q == NONE {
+                return f64::INFINITY;
+            }
+            if scale[k] > 0.0 {
+                d += (value[k * n + q as usize] - value[k * n + p as usize]) * scale[k];
+            }
+        }
+        d
+    };
+    let mut removed = vec![false; n];
+    // Min-heap on (distance, later position first), one entry per remaining member. A
+    // removal only widens its neighbours' gaps, so distances never decrease and an entry's
+    // key is at most its member's current distance: a popped entry whose key is current is
+    // the minimum; one that is stale goes back with the current distance.
+    let mut heap: std::collections::BinaryHeap<(Reverse<i64>, u32)> = (0..n)
+        .map(|w| {
+            (
+                Reverse(total_order_key(distance(w, &prev, &next))),
+                w as u32,
+            )
+        })
+        .collect();
+    for _ in keep..n {
+        let w = loop {
+            let (Reverse(key), w) = heap.pop().expect("one entry per remaining member");
+            let current = total_order_key(distance(w as usize, &prev, &next));
+            if current == key {
+                break w as usize;
+            }
+            heap.push((Reverse(current), w));
+        };
+        removed[w] = true;
+        for k in 0..m {
+            let (p, q) = (prev[k * n + w], next[k * n + w]);
+            if p != NONE {
+                next[k * n + p as usize] = q;
+            }
+            if q != NONE {
+                prev[k * n + q as usize] = p;
+            }
+        }
+    }
+    let kept: Vec<usize> = (0..n).filter(|&w| !removed[w]).collect();
+    let d = kept.iter().map(|&w| distance(w, &prev, &next)).collect();
+    (kept, d)
 }
 
 /// Assign rank and crowding distance to every member of `pop`; returns the fronts.
@@ -758,25 +893,38 @@ impl MutationSkips {
 }
 
 /// Keep the best `n` of `pool` by (front, crowding): whole fronts while they fit, then the
-/// most isolated members of the first front that does not. Returns them ranked and crowded
-/// as in the pool, sorted by (rank, −crowding, pool index); the others go to `spare`.
-fn survive(mut pool: Vec<Individual>, n: usize, spare: &mut Vec<Individual>) -> Vec<Individual> {
+/// first front that does not is cut by `survival`. Returns them ranked and crowded, sorted
+/// by (rank, −crowding, pool index); the others go to `spare`.
+fn survive(
+    mut pool: Vec<Individual>,
+    n: usize,
+    survival: Survival,
+    spare: &mut Vec<Individual>,
+) -> Vec<Individual> {
     let fronts = non_dominated_sort(&pool);
     let mut keep: Vec<usize> = Vec::with_capacity(n);
     // Crowding only for the fronts that are (partly) kept: the rest are discarded anyway.
-    let mut crowd: Vec<Vec<f64>> = Vec::new();
-    let mut used = 0;
+    let mut kept_fronts: Vec<(Vec<usize>, Vec<f64>)> = Vec::new();
     {
         let objs: Vec<&[f64]> = pool.iter().map(|p| p.f.as_slice()).collect();
-        for front in &fronts {
-            crowd.push(crowding_distance(&objs, front));
-            used += front.len();
-            if used >= n {
+        let mut used = 0;
+        for front in fronts {
+            let room = n - used;
+            if front.len() <= room || survival == Survival::Crowding {
+                let d = crowding_distance(&objs, &front);
+                used += front.len().min(room);
+                kept_fronts.push((front, d));
+            } else {
+                let (pos, d) = prune_by_crowding(&objs, &front, room);
+                used = n;
+                kept_fronts.push((pos.into_iter().map(|w| front[w]).collect(), d));
+            }
+            if used == n {
                 break;
             }
         }
     }
-    for (r, (front, d)) in fronts.into_iter().zip(crowd).enumerate() {
+    for (r, (front, d)) in kept_fronts.into_iter().enumerate() {
         for (&i, di) in front.iter().zip(d) {
             pool[i].rank = r;
             pool[i].crowding = di;
@@ -788,9 +936,6 @@ fn survive(mut pool: Vec<Individual>, n: usize, spare: &mut Vec<Individual>) -> 
             last.sort_unstable_by_key(|&i| (Reverse(total_order_key(pool[i].crowding)), i));
             last.truncate(n - keep.len());
             keep.extend(last);
-        }
-        if keep.len() == n {
-            break;
         }
     }
     keep.sort_unstable_by_key(|&i| (pool[i].rank, Reverse(total_order_key(pool[i].crowding)), i));
@@ -839,7 +984,7 @@ pub fn run<P: Problem + ?Sized>(
     evaluate_all(problem, &mut initial, settings.parallel);
     // Members discarded by survival, reused as the next generation's children.
     let mut spare: Vec<Individual> = Vec::with_capacity(2 * settings.population);
-    let mut pop = survive(initial, settings.population, &mut spare);
+    let mut pop = survive(initial, settings.population, settings.survival, &mut spare);
     let front_size = |p: &[Individual]| p.iter().filter(|i| i.rank == 0 && i.feasible()).count();
     observer(&Progress {
         generation: 0,
@@ -866,7 +1011,7 @@ pub fn run<P: Problem + ?Sized>(
         }
         let mut pool = pop;
         pool.append(&mut offspring);
-        pop = survive(pool, settings.population, &mut spare);
+        pop = survive(pool, settings.population, settings.survival, &mut spare);
         observer(&Progress {
             generation: gen,
             generations: settings.generations,
@@ -1045,6 +1190,108 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Iterative pruning by its definition, recomputed from scratch after every removal:
+    /// per objective, the remaining members in (value, position) order, the extremes +∞,
+    /// interior members the neighbours' gap over the whole front's range.
+    fn prune_reference(pts: &[Vec<f64>], keep: usize) -> Vec<usize> {
+        let n = pts.len();
+        let m = pts[0].len();
+        let range: Vec<f64> = (0..m)
+            .map(|k| {
+                let v = pts.iter().map(|p| p[k]);
+                v.clone().fold(f64::MIN, f64::max) - v.fold(f64::MAX, f64::min)
+            })
+            .collect();
+        let mut alive: Vec<usize> = (0..n).collect();
+        while alive.len() > keep {
+            let mut dist = vec![0.0; n];
+            for k in 0..m {
+                let mut order = alive.clone();
+                order.sort_by(|&a, &b| pts[a][k].total_cmp(&pts[b][k]).then(a.cmp(&b)));
+                dist[order[0]] = f64::INFINITY;
+                dist[*order.last().unwrap()] = f64::INFINITY;
+                for w in 1..order.len() - 1 {
+                    if range[k] > 0.0 {
+                        dist[order[w]] += (pts[order[w + 1]][k] - pts[order[w - 1]][k]) / range[k];
+                    }
+                }
+            }
+            // smallest distance; among equals the later position
+            let &victim = alive
+                .iter()
+                .min_by(|&&a, &&b| dist[a].total_cmp(&dist[b]).then(b.cmp(&a)))
+                .unwrap();
+            alive.retain(|&w| w != victim);
+        }
+        alive
+    }
+
+    #[test]
+    fn iterative_pruning_agrees_with_its_definition() {
+        let mut rng = Rng::new(31);
+        for (m, n, keep, coarse) in [
+            (2, 40, 17, false),
+            (3, 60, 25, false),
+            (2, 50, 20, true),
+            (3, 45, 30, true),
+        ] {
+            for _ in 0..20 {
+                // Non-dominated 2-D points on a line, or arbitrary points (the pruning does not
+                // need a front); coarse values make ties and duplicates.
+                let pts: Vec<Vec<f64>> = (0..n)
+                    .map(|_| {
+                        let v = |r: &mut Rng| {
+                            let u = r.uniform();
+                            if coarse {
+                                (u * 8.0).floor()
+                            } else {
+                                u
+                            }
+                        };
+                        if m == 2 && !coarse {
+                            let a = v(&mut rng);
+                            vec![a, 1.0 - a]
+                        } else {
+                            (0..m).map(|_| v(&mut rng)).collect()
+                        }
+                    })
+                    .collect();
+                let objs: Vec<&[f64]> = pts.iter().map(|p| p.as_slice()).collect();
+                let front: Vec<usize> = (0..n).collect();
+                let (kept, d) = prune_by_crowding(&objs, &front, keep);
+                assert_eq!(kept, prune_reference(&pts, keep), "m {m} coarse {coarse}");
+                assert_eq!(d.len(), keep);
+                assert!(d.iter().all(|x| *x >= 0.0));
+            }
+        }
+    }
+
+    #[test]
+    fn iterative_pruning_closes_gaps_that_one_shot_crowding_leaves() {
+        // f1 = 0, 1, 1.05, 2.1, 3 on f2 = 3 − f1, keep 3. One-shot crowding distances are
+        // 1.05·(2/3), 1.1·(2/3), 1.95·(2/3) for the interior: it keeps 2.1 and leaves the gap
+        // 0 → 2.1. Iteratively, 1 goes first; then 1.05's gap is 2.1 and 2.1's 1.95, so 2.1
+        // goes: 0, 1.05, 3 (largest gap 1.95).
+        let pts: Vec<Vec<f64>> = [0.0, 1.0, 1.05, 2.1, 3.0]
+            .iter()
+            .map(|&a| vec![a, 3.0 - a])
+            .collect();
+        let objs: Vec<&[f64]> = pts.iter().map(|p| p.as_slice()).collect();
+        let front = [0, 1, 2, 3, 4];
+        let (kept, d) = prune_by_crowding(&objs, &front, 3);
+        assert_eq!(kept, vec![0, 2, 4]);
+        assert!(d[0].is_infinite() && d[2].is_infinite());
+        approx::assert_relative_eq!(d[1], 2.0 * 3.0 / 3.0, epsilon = 1e-12);
+        let classic = crowding_distance(&objs, &front);
+        let mut order: Vec<usize> = (0..5).collect();
+        order.sort_by(|&a, &b| classic[b].total_cmp(&classic[a]));
+        assert_eq!(order[..3].iter().filter(|&&w| w == 3).count(), 1);
+        // keep ≥ size: everything, with the one-shot distances
+        let (all, d_all) = prune_by_crowding(&objs, &front, 9);
+        assert_eq!(all, vec![0, 1, 2, 3, 4]);
+        assert_eq!(d_all, classic);
     }
 
     #[test]

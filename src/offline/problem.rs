@@ -2,7 +2,7 @@
 //! f1 = −DP, f2 = −TE, f3 = DTR from the angle-driven closed form, box bounds, optional
 //! linear constraints A·x ≤ b and non-linear constraints on any model output.
 
-use super::nsga2::{Problem, Settings};
+use super::nsga2::{Problem, Settings, Survival};
 use crate::terramechanics::model::ModelKind;
 use crate::terramechanics::{Soil, Wheel, WheelSoilModel, WheelSoilState};
 use serde::{Deserialize, Serialize};
@@ -487,6 +487,8 @@ pub struct SettingsSpec {
     pub mutation_probability: Option<f64>,
     /// polynomial mutation η_m
     pub mutation_eta: Option<f64>,
+    /// survival of the split front: `iterative-crowding` (default) | `crowding`
+    pub survival: Option<String>,
 }
 
 /// `[wheel]` of a problem file: fixed wheel properties.
@@ -662,6 +664,13 @@ impl ProblemFile {
         if let Some(v) = s.mutation_eta {
             settings.mutation_eta = v;
         }
+        if let Some(v) = &s.survival {
+            settings.survival = Survival::from_name(v).ok_or_else(|| {
+                ProblemError::Invalid(format!(
+                    "settings.survival = {v:?} (known: iterative-crowding, crowding)"
+                ))
+            })?;
+        }
         Ok((problem, settings))
     }
 }
@@ -737,10 +746,28 @@ mod tests {
             "[variables]\nslip = 0.1",
             "preset = \"nope\"",
             "unknown_key = 1",
+            "[variables]\nslip = [0.0, 0.1]\n[settings]\nsurvival = \"tournament\"",
         ] {
             let r = ProblemFile::parse(text).and_then(|f| f.build("t", soil()));
             assert!(r.is_err(), "{text}");
         }
+    }
+
+    #[test]
+    fn survival_setting_is_read_from_the_file() {
+        let base = "[variables]\nslip = [0.0, 0.1]\n[settings]\n";
+        for (v, expected) in [
+            ("crowding", Survival::Crowding),
+            ("iterative-crowding", Survival::IterativeCrowding),
+        ] {
+            let f = ProblemFile::parse(&format!("{base}survival = {v:?}")).unwrap();
+            assert_eq!(f.build("t", soil()).unwrap().1.survival, expected);
+        }
+        let f = ProblemFile::parse(base).unwrap();
+        assert_eq!(
+            f.build("t", soil()).unwrap().1.survival,
+            Survival::IterativeCrowding
+        );
     }
 
     #[test]

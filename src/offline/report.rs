@@ -235,6 +235,7 @@ fn settings_json(s: &Settings) -> serde_json::Value {
         "mutation": "polynomial",
         "mutation_probability": s.mutation_probability,
         "mutation_eta": s.mutation_eta,
+        "survival": s.survival.name(),
     })
 }
 
