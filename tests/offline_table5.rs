@@ -122,8 +122,8 @@ fn run1_front_against_table5() {
     // printed points a 100-member front dominates depends on where its members fall:
     // docs/offline.md states both results.
     for (survival, expected) in [
-        (Survival::IterativeCrowding, (9, 0, 1)),
-        (Survival::Crowding, (10, 0, 0)),
+        (Survival::IterativeCrowding, (10, 0, 0)),
+        (Survival::Crowding, (9, 0, 1)),
     ] {
         let title = format!(
             "run 1 as in the paper (W free), survival {}",

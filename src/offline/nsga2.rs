@@ -201,11 +201,6 @@ fn total_order_key(v: f64) -> i64 {
     b ^ ((((b >> 63) as u64) >> 1) as i64)
 }
 
-/// Inverse of [`total_order_key`] (the transform is an involution).
-fn from_total_order_key(k: i64) -> f64 {
-    f64::from_bits((k ^ ((((k >> 63) as u64) >> 1) as i64)) as u64)
-}
-
 /// Non-dominated sorting under constrained domination: the fronts as lists of indices, each
 /// in increasing index order.
 ///
@@ -216,6 +211,17 @@ fn from_total_order_key(k: i64) -> f64 {
 /// at the first front with no dominator. Same fronts as Deb's procedure (a test checks the
 /// rank definition directly), several times fewer dominance checks on NSGA-II populations.
 pub fn non_dominated_sort(pop: &[Individual]) -> Vec<Vec<usize>> {
+    let mut fronts = fronts_in_sort_order(pop);
+    for front in &mut fronts {
+        front.sort_unstable();
+    }
+    fronts
+}
+
+/// The fronts of [`non_dominated_sort`], each in the sort's (violation, f₁, f₂, …, index)
+/// order: survival reads f₁'s order (and, with two objectives, f₂'s) from it instead of
+/// sorting again.
+fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
     // (violation, f1, f2, f3) cached contiguously as integers ordered like `total_cmp`: with
     // up to three objectives the tuple order is the whole lexicographic order and sorts
     // without a comparator closure; f4, … are compared only on ties.
@@ -332,9 +338,6 @@ pub fn non_dominated_sort(pop: &[Individual]) -> Vec<Vec<usize>> {
             }
         }
     }
-    for front in &mut fronts {
-        front.sort_unstable();
-    }
     fronts
 }
 
@@ -358,42 +361,85 @@ fn staircase_insert(stair: &mut Vec<(f64, f64)>, x: f64, y: f64) {
 /// (f[k+1] − f[k−1]) / (f_max − f_min) between its neighbours; sum over objectives.
 /// An objective with zero range adds nothing. Returns distances in the order of `front`.
 pub fn crowding_distance(objectives: &[&[f64]], front: &[usize]) -> Vec<f64> {
-    let n = front.len();
-    let mut dist = vec![0.0; n];
-    if n == 0 {
-        return dist;
+    let orders = ObjectiveOrders::sorted(objectives, front, false, false);
+    crowding_from_orders(objectives, front, &orders)
+}
+
+/// Per objective k, the positions (in `front`) in increasing order of f_k, ties in a fixed
+/// order; flattened, objective k at `k·n..(k+1)·n`.
+struct ObjectiveOrders {
+    n: usize,
+    m: usize,
+    pos: Vec<u32>,
+}
+
+impl ObjectiveOrders {
+    /// `first_sorted`: `front` is already in increasing f₁ (the non-dominated sort's order).
+    /// `mutual_front`: its members are feasible and mutually non-dominated, so that with two
+    /// objectives f₂'s order is f₁'s reversed (equal f₁ forces equal f₂ in such a front,
+    /// and a larger f₁ a smaller f₂) and needs no sort either.
+    fn sorted(
+        objectives: &[&[f64]],
+        front: &[usize],
+        first_sorted: bool,
+        mutual_front: bool,
+    ) -> Self {
+        let n = front.len();
+        let m = front.first().map_or(0, |&i| objectives[i].len());
+        let mut pos: Vec<u32> = Vec::with_capacity(n * m);
+        let mut keyed: Vec<(i64, u32)> = Vec::with_capacity(n);
+        for k in 0..m {
+            if k == 0 && first_sorted {
+                pos.extend(0..n as u32);
+            } else if k == 1 && m == 2 && first_sorted && mutual_front {
+                pos.extend((0..n as u32).rev());
+            } else {
+                // Values as `total_cmp`-ordered integers: contiguous (key, position) pairs sort
+                // by plain integer order, ties by position.
+                keyed.clear();
+                keyed.extend(
+                    front
+                        .iter()
+                        .enumerate()
+                        .map(|(w, &i)| (total_order_key(objectives[i][k]), w as u32)),
+                );
+                keyed.sort_unstable();
+                pos.extend(keyed.iter().map(|&(_, w)| w));
+            }
+        }
+        ObjectiveOrders { n, m, pos }
     }
+
+    fn of(&self, k: usize) -> &[u32] {
+        &self.pos[k * self.n..(k + 1) * self.n]
+    }
+}
+
+fn crowding_from_orders(
+    objectives: &[&[f64]],
+    front: &[usize],
+    orders: &ObjectiveOrders,
+) -> Vec<f64> {
+    let n = front.len();
     if n <= 2 {
         return vec![f64::INFINITY; n];
     }
-    let m = objectives[front[0]].len();
-    // (value, position) pairs sorted per objective: contiguous keys sort several times
-    // faster than a comparator chasing two indirections. Ties broken by position so that
-    // the result does not depend on sort internals.
-    // Values as `total_cmp`-ordered integers: the pairs then sort by plain integer order.
-    let mut keyed: Vec<(i64, usize)> = Vec::with_capacity(n);
+    let mut dist = vec![0.0; n];
     let mut sorted: Vec<f64> = Vec::with_capacity(n);
-    for k in 0..m {
-        keyed.clear();
-        keyed.extend(
-            front
-                .iter()
-                .enumerate()
-                .map(|(w, &i)| (total_order_key(objectives[i][k]), w)),
-        );
-        keyed.sort_unstable();
+    for k in 0..orders.m {
+        let order = orders.of(k);
         sorted.clear();
-        sorted.extend(keyed.iter().map(|&(key, _)| from_total_order_key(key)));
-        let lo = sorted[0];
-        let hi = sorted[n - 1];
-        dist[keyed[0].1] = f64::INFINITY;
-        dist[keyed[n - 1].1] = f64::INFINITY;
+        sorted.extend(order.iter().map(|&w| objectives[front[w as usize]][k]));
+        let (lo, hi) = (sorted[0], sorted[n - 1]);
+        dist[order[0] as usize] = f64::INFINITY;
+        dist[order[n - 1] as usize] = f64::INFINITY;
         let range = hi - lo;
         if range <= 0.0 || !range.is_finite() {
             continue;
         }
+        let inv = 1.0 / range;
         for w in 1..(n - 1) {
-            dist[keyed[w].1] += (sorted[w + 1] - sorted[w - 1]) / range;
+            dist[order[w] as usize] += (sorted[w + 1] - sorted[w - 1]) * inv;
         }
     }
     dist
@@ -413,14 +459,27 @@ pub fn prune_by_crowding(
     front: &[usize],
     keep: usize,
 ) -> (Vec<usize>, Vec<f64>) {
+    let orders = ObjectiveOrders::sorted(objectives, front, false, false);
+    prune_from_orders(objectives, front, &orders, keep)
+}
+
+fn prune_from_orders(
+    objectives: &[&[f64]],
+    front: &[usize],
+    orders: &ObjectiveOrders,
+    keep: usize,
+) -> (Vec<usize>, Vec<f64>) {
     let n = front.len();
     if keep >= n {
-        return ((0..n).collect(), crowding_distance(objectives, front));
+        return (
+            (0..n).collect(),
+            crowding_from_orders(objectives, front, orders),
+        );
     }
     if keep == 0 {
         return (Vec::new(), Vec::new());
     }
-    let m = objectives[front[0]].len();
+    let m = orders.m;
     const NONE: u32 = u32::MAX;
     // Per objective k, at k·n + w: the value of position w and its neighbours in that
     // objective's order (a doubly linked list that removals unlink).
@@ -428,19 +487,16 @@ pub fn prune_by_crowding(
     let mut prev = vec![NONE; m * n];
     let mut next = vec![NONE; m * n];
     let mut scale = vec![0.0; m];
-    let mut keyed: Vec<(i64, usize)> = Vec::with_capacity(n);
     for k in 0..m {
-        keyed.clear();
-        keyed.extend(front.iter().enumerate().map(|(w, &i)| {
+        let order = orders.of(k);
+        for (w, &i) in front.iter().enumerate() {
             value[k * n + w] = objectives[i][k];
-            (total_order_key(objectives[i][k]), w)
-        }));
-        keyed.sort_unstable();
-        for pair in keyed.windows(2) {
-            next[k * n + pair[0].1] = pair[1].1 as u32;
-            prev[k * n + pair[1].1] = pair[0].1 as u32;
         }
-        let range = value[k * n + keyed[n - 1].1] - value[k * n + keyed[0].1];
+        for pair in order.windows(2) {
+            next[k * n + pair[0] as usize] = pair[1];
+            prev[k * n + pair[1] as usize] = pair[0];
+        }
+        let range = value[k * n + order[n - 1] as usize] - value[k * n + order[0] as usize];
         // a zero or non-finite range adds nothing, as in `crowding_distance`
         scale[k] = if range > 0.0 && range.is_finite() {
             1.0 / range
@@ -893,52 +949,58 @@ impl MutationSkips {
 }
 
 /// Keep the best `n` of `pool` by (front, crowding): whole fronts while they fit, then the
-/// first front that does not is cut by `survival`. Returns them ranked and crowded, sorted
-/// by (rank, −crowding, pool index); the others go to `spare`.
+/// first front that does not is cut by `survival`. Returns them ranked and crowded, in
+/// front order (the caller orders the final population); the others go to `spare`.
 fn survive(
     mut pool: Vec<Individual>,
     n: usize,
     survival: Survival,
     spare: &mut Vec<Individual>,
 ) -> Vec<Individual> {
-    let fronts = non_dominated_sort(&pool);
+    let fronts = fronts_in_sort_order(&pool);
     let mut keep: Vec<usize> = Vec::with_capacity(n);
-    // Crowding only for the fronts that are (partly) kept: the rest are discarded anyway.
-    let mut kept_fronts: Vec<(Vec<usize>, Vec<f64>)> = Vec::new();
+    // (member, crowding) of the kept; crowding only for the fronts that are (partly) kept
+    let mut assigned: Vec<(usize, usize, f64)> = Vec::with_capacity(n);
     {
         let objs: Vec<&[f64]> = pool.iter().map(|p| p.f.as_slice()).collect();
-        let mut used = 0;
-        for front in fronts {
-            let room = n - used;
-            if front.len() <= room || survival == Survival::Crowding {
-                let d = crowding_distance(&objs, &front);
-                used += front.len().min(room);
-                kept_fronts.push((front, d));
+        for (r, front) in fronts.iter().enumerate() {
+            let room = n - keep.len();
+            // A front is all feasible or all infeasible (feasible members dominate every
+            // infeasible one); a feasible front is mutually non-dominated.
+            let feasible = pool[front[0]].feasible();
+            let orders = ObjectiveOrders::sorted(&objs, front, true, feasible);
+            if front.len() <= room {
+                let d = crowding_from_orders(&objs, front, &orders);
+                for (&i, di) in front.iter().zip(d) {
+                    assigned.push((i, r, di));
+                    keep.push(i);
+                }
             } else {
-                let (pos, d) = prune_by_crowding(&objs, &front, room);
-                used = n;
-                kept_fronts.push((pos.into_iter().map(|w| front[w]).collect(), d));
+                let (pos, d) = match survival {
+                    Survival::IterativeCrowding => prune_from_orders(&objs, front, &orders, room),
+                    Survival::Crowding => {
+                        let d = crowding_from_orders(&objs, front, &orders);
+                        let mut pos: Vec<usize> = (0..front.len()).collect();
+                        pos.sort_unstable_by_key(|&w| (Reverse(total_order_key(d[w])), w));
+                        pos.truncate(room);
+                        let dk = pos.iter().map(|&w| d[w]).collect();
+                        (pos, dk)
+                    }
+                };
+                for (w, di) in pos.into_iter().zip(d) {
+                    assigned.push((front[w], r, di));
+                    keep.push(front[w]);
+                }
             }
-            if used == n {
+            if keep.len() == n {
                 break;
             }
         }
     }
-    for (r, (front, d)) in kept_fronts.into_iter().enumerate() {
-        for (&i, di) in front.iter().zip(d) {
-            pool[i].rank = r;
-            pool[i].crowding = di;
-        }
-        if keep.len() + front.len() <= n {
-            keep.extend(front);
-        } else {
-            let mut last = front;
-            last.sort_unstable_by_key(|&i| (Reverse(total_order_key(pool[i].crowding)), i));
-            last.truncate(n - keep.len());
-            keep.extend(last);
-        }
+    for (i, r, d) in assigned {
+        pool[i].rank = r;
+        pool[i].crowding = d;
     }
-    keep.sort_unstable_by_key(|&i| (pool[i].rank, Reverse(total_order_key(pool[i].crowding)), i));
     let mut slots: Vec<Option<Individual>> = pool.into_iter().map(Some).collect();
     let kept = keep
         .into_iter()
@@ -1019,6 +1081,12 @@ pub fn run<P: Problem + ?Sized>(
             front_size: front_size(&pop),
         });
     }
+    // (rank, −crowding), ties by survival's order: the documented order of the result
+    pop.sort_by(|a, b| {
+        a.rank
+            .cmp(&b.rank)
+            .then_with(|| b.crowding.total_cmp(&a.crowding))
+    });
     let front = feasible_front(&pop);
     Ok(RunResult {
         population: pop,
