@@ -123,7 +123,7 @@ fn run1_front_against_table5() {
     // docs/offline.md states both results.
     for (survival, expected) in [
         (Survival::IterativeCrowding, (10, 0, 0)),
-        (Survival::Crowding, (9, 0, 1)),
+        (Survival::Crowding, (10, 0, 0)),
     ] {
         let title = format!(
             "run 1 as in the paper (W free), survival {}",

@@ -604,51 +604,109 @@ fn tournament(pop: &[Individual], rng: &mut Rng) -> usize {
 }
 
 /// x^(eta+1) and x^(1/(eta+1)), the two powers SBX and polynomial mutation need. They are
-/// most of the operators' cost (libm `pow` was 30 % of a ZDT1 run), so the usual integer
-/// indices take cheaper exact paths: `powi` when eta + 1 is a small integer, and repeated
-/// squaring / square roots when it is a power of two (η = 15: x¹⁶ by four squarings, the
-/// 16th root by four square roots).
-#[derive(Debug, Clone, Copy)]
+/// most of the operators' arithmetic (libm `pow` was 30 % of a ZDT1 run; four chained
+/// square roots for η = 15 still 10 %), so:
+/// * x^(eta+1) for an integer eta + 1 ≤ 64 (the usual indices) by binary powering, else
+///   libm `pow`;
+/// * x^(1/(eta+1)) from tables and a short series: x = 2^e·m with m ∈ [1, 2); m's top six
+///   mantissa bits pick c_j ≈ m (64 cells) with r_j = 1/c_j, so that t = m·r_j − 1 is within
+///   ±1/128 and m^a = (1 + t)^a · r_j^(−a), a = 1/(eta+1); (1 + t)^a by its binomial series
+///   to t⁶ (the next term is below 2·10⁻¹⁷ for a ≤ 1), r_j^(−a) and 2^(e·a) tabulated
+///   (for 2^−64 ≤ x < 2^64; other x, zero included, take libm's `pow`). Relative error a
+///   few units in the last place against libm (test `fast_powers_equal_libm`): the same
+///   distributions, only multiplications and additions on the hot path.
+#[derive(Debug, Clone)]
 struct Powers {
     exponent: f64,
-    int_exponent: Option<i32>,
+    int_exponent: Option<u32>,
+    /// d when eta + 1 = 2^d (η = 15: 4)
     sqrt_depth: Option<u32>,
+    /// a = 1/(eta+1)
+    inv_exponent: f64,
+    /// binomial coefficients C(a, i), i = 0..=6
+    series: [f64; 7],
+    /// r_j = 1/(1 + (j + ½)/64)
+    cell_reciprocal: [f64; 64],
+    /// r_j^(−a)
+    cell_root: [f64; 64],
+    /// 2^((k − 64)·a), k = 0..128
+    scale_root: [f64; 128],
 }
 
 impl Powers {
     fn new(eta: f64) -> Self {
         let e = eta + 1.0;
-        let int_exponent = (e.fract() == 0.0 && e <= 64.0).then_some(e as i32);
+        let a = 1.0 / e;
+        let int_exponent = (e.fract() == 0.0 && (1.0..=64.0).contains(&e)).then_some(e as u32);
+        let mut series = [1.0; 7];
+        for i in 1..7 {
+            series[i] = series[i - 1] * (a - (i - 1) as f64) / i as f64;
+        }
+        let cell_reciprocal: [f64; 64] =
+            std::array::from_fn(|j| 1.0 / (1.0 + (j as f64 + 0.5) / 64.0));
+        let cell_root = std::array::from_fn(|j| cell_reciprocal[j].powf(-a));
+        let scale_root = std::array::from_fn(|k| 2f64.powi(k as i32 - 64).powf(a));
         let sqrt_depth = int_exponent
-            .filter(|&k| k > 0 && (k as u32).is_power_of_two())
-            .map(|k| (k as u32).trailing_zeros());
+            .filter(|k| k.is_power_of_two())
+            .map(|k| k.trailing_zeros());
         Powers {
             exponent: e,
             int_exponent,
             sqrt_depth,
+            inv_exponent: a,
+            series,
+            cell_reciprocal,
+            cell_root,
+            scale_root,
         }
     }
     /// x^(eta+1)
+    #[inline(always)]
     fn pow(&self, x: f64) -> f64 {
-        match (self.sqrt_depth, self.int_exponent) {
-            (Some(d), _) => (0..d).fold(x, |v, _| v * v),
-            (None, Some(k)) => x.powi(k),
-            (None, None) => x.powf(self.exponent),
+        if let Some(d) = self.sqrt_depth {
+            return (0..d).fold(x, |v, _| v * v);
+        }
+        match self.int_exponent {
+            Some(mut k) => {
+                let (mut r, mut b) = (1.0, x);
+                while k > 0 {
+                    if k & 1 == 1 {
+                        r *= b;
+                    }
+                    b *= b;
+                    k >>= 1;
+                }
+                r
+            }
+            None => x.powf(self.exponent),
         }
     }
-    /// (x^(1/(eta+1)), y^(1/(eta+1))), the two square-root chains interleaved
+    /// (x^(1/(eta+1)), y^(1/(eta+1))); for eta + 1 = 2^d by d square roots, the two chains
+    /// side by side (one two-lane instruction per step: measured faster than two table roots)
+    #[inline(always)]
     fn root2(&self, x: f64, y: f64) -> (f64, f64) {
         match self.sqrt_depth {
             Some(d) => (0..d).fold((x, y), |(a, b), _| (a.sqrt(), b.sqrt())),
-            None => (x.powf(1.0 / self.exponent), y.powf(1.0 / self.exponent)),
+            None => (self.root(x), self.root(y)),
         }
     }
     /// x^(1/(eta+1)), x ≥ 0
+    #[inline(always)]
     fn root(&self, x: f64) -> f64 {
-        match self.sqrt_depth {
-            Some(d) => (0..d).fold(x, |v, _| v.sqrt()),
-            None => x.powf(1.0 / self.exponent),
+        let bits = x.to_bits();
+        // biased exponent; k indexes 2^(e·a) for e = −64..63
+        let k = ((bits >> 52) as i64) - 1023 + 64;
+        if !(0..128).contains(&k) {
+            // zero, subnormal, negative, huge, ∞ or NaN: libm
+            return x.powf(self.inv_exponent);
         }
+        let j = ((bits >> 46) & 63) as usize;
+        let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+        let t = m * self.cell_reciprocal[j] - 1.0;
+        let c = &self.series;
+        let series =
+            c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * (c[5] + t * c[6])))));
+        self.scale_root[k as usize] * self.cell_root[j] * series
     }
 }
 
@@ -673,6 +731,7 @@ fn sbx_pair(y1: f64, y2: f64, lo: f64, hi: f64, pw: &Powers, rng: &mut Rng) -> (
 
 /// The SBX children of a pair for which [`sbx_applies`], given its two random draws: `u`
 /// for the spread factor and `swap` for which child goes to which side.
+#[inline(always)]
 fn sbx_children(y1: f64, y2: f64, lo: f64, hi: f64, pw: &Powers, u: f64, swap: bool) -> (f64, f64) {
     let (a, b) = if y1 < y2 { (y1, y2) } else { (y2, y1) };
     let span = b - a;
@@ -705,6 +764,7 @@ fn select(c: bool, a: f64, b: f64) -> f64 {
 }
 
 /// Bounded polynomial mutation of one variable (Deb & Goyal 1996, bounded form).
+#[inline(always)]
 fn polynomial_mutation(y: f64, lo: f64, hi: f64, pw: &Powers, rng: &mut Rng) -> f64 {
     let span = hi - lo;
     if span <= 0.0 {
@@ -822,10 +882,12 @@ fn validate<P: Problem + ?Sized>(problem: &P, s: &Settings) -> Result<(), Nsga2E
 
 /// Make the offspring of one generation (selection, SBX, mutation), appended to `out`
 /// unevaluated, their buffers taken from `spare`.
+#[allow(clippy::too_many_arguments)]
 fn make_offspring<P: Problem + ?Sized>(
     problem: &P,
     parents: &[Individual],
     s: &Settings,
+    (px, pmu): (&Powers, &Powers),
     rng: &mut Rng,
     spare: &mut Vec<Individual>,
     out: &mut Vec<Individual>,
@@ -834,7 +896,6 @@ fn make_offspring<P: Problem + ?Sized>(
     let nv = problem.n_var();
     let (lo, hi) = (problem.lower(), problem.upper());
     let pm = s.mutation_probability.unwrap_or(1.0 / nv as f64);
-    let (px, pmu) = (Powers::new(s.crossover_eta), Powers::new(s.mutation_eta));
     let start = out.len();
     let mut draws: Vec<(usize, f64, bool)> = Vec::with_capacity(nv);
     let mut mutation = MutationSkips::new(pm, rng);
@@ -869,14 +930,14 @@ fn make_offspring<P: Problem + ?Sized>(
                 }
             }
             for &(v, u, swap) in &draws {
-                let (a, b) = sbx_children(p1[v], p2[v], lo[v], hi[v], &px, u, swap);
+                let (a, b) = sbx_children(p1[v], p2[v], lo[v], hi[v], px, u, swap);
                 c1.x[v] = a;
                 c2.x[v] = b;
             }
         }
         for c in [&mut c1.x, &mut c2.x] {
             mutation.for_each_hit(c.len(), rng, |v, rng| {
-                c[v] = polynomial_mutation(c[v], lo[v], hi[v], &pmu, rng);
+                c[v] = polynomial_mutation(c[v], lo[v], hi[v], pmu, rng);
             });
         }
         // A child equal to a parent (no crossover and no mutation hit it, ~3 % of children)
@@ -1056,12 +1117,17 @@ pub fn run<P: Problem + ?Sized>(
     });
     let mut previous_front = Vec::new();
     let mut offspring: Vec<Individual> = Vec::with_capacity(settings.population);
+    let powers = (
+        Powers::new(settings.crossover_eta),
+        Powers::new(settings.mutation_eta),
+    );
     for gen in 1..=settings.generations {
         offspring.clear();
         make_offspring(
             problem,
             &pop,
             settings,
+            (&powers.0, &powers.1),
             &mut rng,
             &mut spare,
             &mut offspring,
@@ -1249,12 +1315,32 @@ mod tests {
     fn fast_powers_equal_libm() {
         for eta in [15.0, 20.0, 2.5, 0.0, 1.0] {
             let pw = Powers::new(eta);
-            for x in [1e-9, 0.01, 0.3, 0.999, 1.0, 1.7, 12.0] {
+            for x in [
+                0.0, 1e-300, 1e-30, 1e-9, 0.01, 0.3, 0.999, 1.0, 1.7, 12.0, 3e18, 1e30,
+            ] {
                 approx::assert_relative_eq!(pw.pow(x), x.powf(eta + 1.0), max_relative = 1e-13);
                 approx::assert_relative_eq!(
                     pw.root(x),
                     x.powf(1.0 / (eta + 1.0)),
                     max_relative = 1e-14
+                );
+                let (r1, r2) = pw.root2(x, 2.0 * x);
+                approx::assert_relative_eq!(r1, pw.root(x), max_relative = 1e-14);
+                approx::assert_relative_eq!(
+                    r2,
+                    (2.0 * x).powf(1.0 / (eta + 1.0)),
+                    max_relative = 1e-14
+                );
+            }
+            // every table cell and binade in range, at random points
+            let mut rng = Rng::new(41);
+            for _ in 0..20_000 {
+                let x = (rng.uniform() * 2.0 - 1.0).exp2() * 2f64.powi(rng.index(128) as i32 - 64);
+                let want = x.powf(1.0 / (eta + 1.0));
+                assert!(
+                    (pw.root(x) - want).abs() <= 1e-15 * want,
+                    "eta {eta} x {x} rel {}",
+                    (pw.root(x) - want) / want
                 );
             }
         }
