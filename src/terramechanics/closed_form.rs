@@ -48,12 +48,19 @@ fn lug_radius<R: Real>(wheel: &Wheel, soil: &Soil, slip: R) -> R {
 }
 
 /// Sign-symmetric Janosi factor D = sgn(j)·(1 − exp(−|j|/K)).
+#[inline(always)]
 pub(crate) fn janosi<R: Real>(j: R, shear_modulus: f64) -> R {
+    janosi_scaled(j / shear_modulus)
+}
+
+/// The Janosi factor of x = j/K.
+#[inline(always)]
+fn janosi_scaled<R: Real>(x: R) -> R {
     // exp_m1: near j = 0 (braking balance) 1 − exp(−x) would lose the digits of x
-    if j.value() >= 0.0 {
-        -(-j / shear_modulus).exp_m1()
+    if x.value() >= 0.0 {
+        -(-x).exp_m1()
     } else {
-        (j / shear_modulus).exp_m1()
+        x.exp_m1()
     }
 }
 
@@ -73,9 +80,6 @@ pub fn profile_integrals<R: Real>(theta1: R, theta2: R, theta_m: R) -> (R, R, R)
 struct ProfileTerms<R> {
     a: R,
     b: R,
-    /// sin, cos of θ1
-    s1: R,
-    c1: R,
     /// sin θm
     sin_m: R,
     /// sin p1, cos p1 with p1 = (θ1 + θm)/2
@@ -122,8 +126,6 @@ fn profile_terms<R: Real>(theta1: R, theta2: R, theta_m: R) -> ProfileTerms<R> {
     ProfileTerms {
         a,
         b,
-        s1: sp1 * cos_d1 + cp1 * sin_d1,
-        c1: cp1 * cos_d1 - sp1 * sin_d1,
         sin_m: sp1 * cos_d1 - cp1 * sin_d1,
         sp1,
         cp1,
@@ -164,6 +166,8 @@ pub struct Contact<R> {
     tan_phi: f64,
     cohesion: f64,
     shear_modulus: f64,
+    /// 1/K (1/m)
+    inv_shear_modulus: f64,
     sinkage_modulus: f64,
     sinkage_exponent: f64,
     c3: f64,
@@ -171,6 +175,8 @@ pub struct Contact<R> {
     ratio: R,
     /// Rj (Eq. 28)
     rj: R,
+    /// 1/Rj
+    inv_rj: R,
     /// Rj > r: the lugs shear beyond the rim, θ1' > θ1
     lugs_active: bool,
     slip: R,
@@ -187,36 +193,47 @@ impl<R: Real> Contact<R> {
             tan_phi: soil.friction_angle.tan(),
             cohesion: soil.cohesion,
             shear_modulus: soil.shear_modulus,
+            inv_shear_modulus: 1.0 / soil.shear_modulus,
             sinkage_modulus: soil.sinkage_modulus,
             sinkage_exponent: soil.sinkage_exponent,
             c3: soil.exit_angle_coefficient,
             ratio: max_stress_ratio(soil, slip),
             rj,
+            inv_rj: R::cst(1.0) / rj,
             lugs_active: rj.value() > wheel.radius,
             slip,
         }
     }
 
     /// The forces at entry angle θ1 (rad).
+    ///
+    /// Written for a short critical path, which is what a root finder's sequential
+    /// evaluations wait on: sin/cos θ1 are computed directly (not by the addition formula
+    /// from the profile terms' angles), so the lug chain (θ1 → θ1' → j → Janosi) starts at
+    /// once and runs alongside the profile chain (θ1 → p1, d1, d2 → A, B, σm); the
+    /// divisions by Rj and K are multiplications by reciprocals computed once per contact.
     #[inline(always)]
     fn core(&self, theta1: R) -> Core<R> {
         let (r, b, rs) = (self.r, self.b, self.rs);
         let slip = self.slip;
+        let (s1, c1) = theta1.sin_cos();
         let theta2 = theta1 * self.c3;
         let theta_m = theta1 * self.ratio;
         let p = profile_terms(theta1, theta2, theta_m);
         // z = r(1 − cos θ1) = r sin²θ1/(1 + cos θ1), without cancellation
-        let z = p.s1 * p.s1 / (p.c1 + 1.0) * r;
-        let rmz = p.c1 * r;
+        let z = s1 * s1 / (c1 + 1.0) * r;
+        let rmz = c1 * r;
         // cos θm − cos θ1 = 2 sin p1 sin d1 (Eq. 27), no cancellation
         let sigma_m =
             (p.sp1 * p.sin_d1 * (2.0 * r)).powf(self.sinkage_exponent) * self.sinkage_modulus;
         // j(θm)/rs = (θ1' − θm) − (1 − s)(sin θ1' − sin θm), Eqs. 29 and 34
         let j = if self.lugs_active {
-            // θ1' = acos((r − z)/Rj) with sin θ1' = √((Rj−r+z)(Rj+r−z))/Rj
+            // θ1' = acos((r − z)/Rj): Rj·sin θ1' = √((Rj − (r−z))(Rj + (r−z))); Rj − (r − z)
+            // ≥ Rj − r > 0 here, so the direct difference does not cancel
             let rj = self.rj;
-            let sin_t1p = ((rj - r + z) * (rj + rmz)).sqrt() / rj;
-            let t1p = sin_t1p.atan2(rmz / rj);
+            let rj_sin_t1p = ((rj - rmz) * (rj + rmz)).sqrt();
+            let t1p = rj_sin_t1p.atan2(rmz);
+            let sin_t1p = rj_sin_t1p * self.inv_rj;
             if t1p.value() < SMALL_ANGLE {
                 shear_displacement(t1p, theta_m, slip)
             } else {
@@ -230,7 +247,7 @@ impl<R: Real> Contact<R> {
             let driving = p.d1 * p.f1 * 2.0 + p.sin_d1 * half_sq * 4.0;
             slip * p.d1 * 2.0 + (-slip + 1.0) * driving
         } * rs;
-        let d = janosi(j, self.shear_modulus);
+        let d = janosi_scaled(j * self.inv_shear_modulus);
         let tau_m = (sigma_m * self.tan_phi + self.cohesion) * d;
         let load = p.a * sigma_m * (r * b) + p.b * tau_m * (rs * b);
         Core {
@@ -255,11 +272,13 @@ impl<R: Real> Contact<R> {
             tan_phi: self.tan_phi,
             cohesion: self.cohesion,
             shear_modulus: self.shear_modulus,
+            inv_shear_modulus: self.inv_shear_modulus,
             sinkage_modulus: self.sinkage_modulus,
             sinkage_exponent: self.sinkage_exponent,
             c3: self.c3,
             ratio: Dual::new(self.ratio.value(), 0.0),
             rj: Dual::new(self.rj.value(), 0.0),
+            inv_rj: Dual::new(self.inv_rj.value(), 0.0),
             lugs_active: self.lugs_active,
             slip: Dual::new(self.slip.value(), 0.0),
         }
@@ -315,7 +334,7 @@ fn power_law_guess(wheel: &Wheel, soil: &Soil, load: f64, slip: f64) -> f64 {
         * soil.sinkage_modulus
         * Real::powf(r * 0.5 * (1.0 - k * k).max(1e-3), n);
     // a guess only: exp/ln is cheaper than powf (and than Rust's software cbrt for N = 1)
-    ((load / coef).ln() / (2.0 * n + 1.0)).exp().min(1.0)
+    super::kernels::exp((load / coef).ln() / (2.0 * n + 1.0)).min(1.0)
 }
 
 impl ClosedForm {

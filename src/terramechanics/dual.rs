@@ -1,6 +1,7 @@
 //! Forward-mode dual numbers `a + b·ε` (ε² = 0): evaluating a model on `Dual` gives the
 //! exact directional derivative along the seeded tangent, to rounding — no step size.
 
+use super::kernels;
 use super::real::{one_minus_sinc_series, sinc_derivative_series, Real, SINC_SERIES_LIMIT};
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -101,7 +102,7 @@ impl Real for Dual {
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        let (s, c) = self.re.sin_cos();
+        let (s, c) = kernels::sin_cos(self.re);
         (Dual::new(s, c * self.eps), Dual::new(c, -s * self.eps))
     }
     #[inline(always)]
@@ -123,22 +124,22 @@ impl Real for Dual {
         } else {
             0.0
         };
-        Dual::new(self.re.atan2(x.re), d)
+        Dual::new(kernels::atan2(self.re, x.re), d)
     }
     #[inline(always)]
     fn exp(self) -> Self {
-        let e = self.re.exp();
+        let e = kernels::exp(self.re);
         self.chain(e, e)
     }
     #[inline(always)]
     fn exp_m1(self) -> Self {
-        let m = self.re.exp_m1();
+        let m = kernels::exp_m1(self.re);
         // d/dx = exp x = 1 + expm1 x, within an ulp of 1 (≤ 3e-16 relative) while
         // exp x > 1/e; below that the separate exp keeps the relative accuracy
         let d = if self.re > -1.0 {
             m + 1.0
         } else {
-            self.re.exp()
+            kernels::exp(self.re)
         };
         self.chain(m, d)
     }
@@ -174,7 +175,7 @@ impl Real for Dual {
             let f = one_minus_sinc_series(x);
             (1.0 - f, f, sinc_derivative_series(x))
         } else {
-            let (sn, c) = x.sin_cos();
+            let (sn, c) = kernels::sin_cos(x);
             let s = sn / x;
             (s, 1.0 - s, (x * c - sn) / (x * x))
         };

@@ -5,6 +5,7 @@ mod drive;
 pub mod dual;
 pub mod error;
 pub mod integral;
+pub mod kernels;
 pub mod model;
 pub mod quadrature;
 pub mod real;

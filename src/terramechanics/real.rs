@@ -8,6 +8,7 @@
 //!
 //! [`Dual`]: super::dual::Dual
 
+use super::kernels;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// The scalar operations the wheel–soil models need.
@@ -81,7 +82,7 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn sin_cos(self) -> (Self, Self) {
-        f64::sin_cos(self)
+        kernels::sin_cos(self)
     }
     #[inline(always)]
     fn acos(self) -> Self {
@@ -89,15 +90,15 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn atan2(self, x: Self) -> Self {
-        f64::atan2(self, x)
+        kernels::atan2(self, x)
     }
     #[inline(always)]
     fn exp(self) -> Self {
-        f64::exp(self)
+        kernels::exp(self)
     }
     #[inline(always)]
     fn exp_m1(self) -> Self {
-        f64::exp_m1(self)
+        kernels::exp_m1(self)
     }
     #[inline(always)]
     fn ln(self) -> Self {
@@ -123,7 +124,7 @@ impl Real for f64 {
             let f = one_minus_sinc_series(self);
             (1.0 - f, f)
         } else {
-            let s = f64::sin(self) / self;
+            let s = kernels::sin(self) / self;
             (s, 1.0 - s)
         }
     }

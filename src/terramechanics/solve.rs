@@ -9,6 +9,7 @@
 //! and also copes with a W(θ1) that is not monotone (it then returns *a* root inside the
 //! bracket). No allocation.
 
+use super::kernels;
 use super::traction::{Quantities, Sensitivity};
 use super::{TerraError, WheelSoilState};
 
@@ -65,14 +66,15 @@ fn ln_ratio(a: f64, b: f64) -> f64 {
 #[inline(always)]
 fn exp_near_zero(x: f64) -> f64 {
     if x.abs() < SERIES_LIMIT {
-        1.0 + x
-            * (1.0
-                + x * (1.0 / 2.0
-                    + x * (1.0 / 6.0
-                        + x * (1.0 / 24.0
-                            + x * (1.0 / 120.0 + x * (1.0 / 720.0 + x * (1.0 / 5040.0)))))))
+        // Estrin's scheme: the step sits on the critical path between two evaluations,
+        // so the short dependency chain matters more than the operation count
+        let x2 = x * x;
+        let x4 = x2 * x2;
+        (1.0 + x)
+            + x2 * ((1.0 / 2.0 + x * (1.0 / 6.0)) + x2 * (1.0 / 24.0 + x * (1.0 / 120.0)))
+            + x4 * x2 * (1.0 / 720.0 + x * (1.0 / 5040.0))
     } else {
-        x.exp()
+        kernels::exp(x)
     }
 }
 
@@ -117,7 +119,10 @@ pub fn solve_entry_angle<T>(
         let newton = if e.load > 0.0 && e.dload > 0.0 {
             // Newton on u = ln θ against ln W (W ∝ θ^(2N+1) near the origin, so this is
             // far more linear than W(θ) itself): u_new = u − (ln W − ln load)/(θ W'/W)
-            theta * exp_near_zero(-ln_ratio(e.load, load) * e.load / (theta * e.dload))
+            // the reciprocal of the log–log slope is formed alongside ln_ratio's own
+            // division instead of after it (one division less on the critical path)
+            let inverse_slope = e.load / (theta * e.dload);
+            theta * exp_near_zero(-ln_ratio(e.load, load) * inverse_slope)
         } else {
             f64::NAN
         };
