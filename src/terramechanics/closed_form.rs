@@ -293,7 +293,20 @@ impl<R: Real> Contact<R> {
     /// Every quantity at entry angle θ1 (rad).
     #[inline]
     pub fn at(&self, theta1: R) -> Quantities<R> {
+        self.quantities(theta1, self.core(theta1))
+    }
+
+    /// The root finder's trial evaluation: the load and the intermediate results, from
+    /// which [`Self::quantities`] finishes only the accepted point (a missed trial point
+    /// does not pay for torque, pull and the derived metrics).
+    #[inline]
+    fn trial(&self, theta1: R) -> (f64, Core<R>) {
         let k = self.core(theta1);
+        (k.load.value(), k)
+    }
+
+    #[inline]
+    fn quantities(&self, theta1: R, k: Core<R>) -> Quantities<R> {
         let (r, b, rs) = (self.r, self.b, self.rs);
         let c = (theta1 - k.theta2) * 0.5;
         let torque = c * k.tau_m * (rs * rs * b);
@@ -304,6 +317,7 @@ impl<R: Real> Contact<R> {
     }
 }
 
+#[derive(Clone, Copy)]
 struct Core<R> {
     theta2: R,
     theta_m: R,
@@ -390,7 +404,7 @@ impl ClosedForm {
         };
         let plain = Contact::new(wheel, soil, slip);
         let dual = plain.to_dual();
-        let (_, q, next) = solve_entry_angle_warm(
+        let (theta, core, next) = solve_entry_angle_warm(
             load,
             slip,
             MAX_ENTRY_ANGLE,
@@ -402,11 +416,9 @@ impl ClosedForm {
                     dload: w.eps,
                 }
             },
-            |t| {
-                let q = plain.at(t);
-                (q.load, q)
-            },
+            |t| plain.trial(t),
         )?;
+        let q = plain.quantities(theta, core);
         q.check_finite()?;
         Ok((q.into_state(), Some(next)))
     }
@@ -451,7 +463,7 @@ fn solve_closed_form(
     let guess = guess.unwrap_or_else(|| power_law_guess(wheel, soil, load, slip));
     let plain = Contact::new(wheel, soil, slip);
     let dual = plain.to_dual();
-    let (_, q) = solve_entry_angle(
+    let (theta, core) = solve_entry_angle(
         load,
         MAX_ENTRY_ANGLE,
         guess,
@@ -462,12 +474,9 @@ fn solve_closed_form(
                 dload: w.eps,
             }
         },
-        |t| {
-            let q = plain.at(t);
-            (q.load, q)
-        },
+        |t| plain.trial(t),
     )?;
-    Ok(q)
+    Ok(plain.quantities(theta, core))
 }
 
 impl drive::Equations for ClosedForm {

@@ -135,19 +135,28 @@ impl Real for f64 {
 /// loses at most two digits.
 pub(crate) const SINC_SERIES_LIMIT: f64 = 0.3;
 
-/// 1 − sin(x)/x = x²/6 − x⁴/120 + x⁶/5040 − …, to x¹⁰.
+/// 1 − sin(x)/x = x²/6 − x⁴/120 + x⁶/5040 − …, to x¹² (next term x¹⁴/15! relative to
+/// x²/6 is ≤ 2.4e-18 for |x| ≤ 0.3).
+///
+/// Coefficients are multiplied, never divided by (a division by a constant is not
+/// turned into a multiplication by the compiler, and these sit on the critical path of
+/// every evaluation), and summed by Estrin's scheme in x² for a short dependency chain.
 #[inline(always)]
 pub(crate) fn one_minus_sinc_series(x: f64) -> f64 {
-    let x2 = x * x;
-    x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (1.0 - x2 / 110.0))))
+    let y = x * x;
+    let y2 = y * y;
+    y * ((1.0 / 6.0 + y * (-1.0 / 120.0))
+        + y2 * (1.0 / 5040.0 + y * (-1.0 / 362880.0))
+        + y2 * y2 * (1.0 / 39916800.0 + y * (-1.0 / 6227020800.0)))
 }
 
-/// d/dx sinc(x) = (x cos x − sin x)/x² = −x/3 + x³/30 − …, to x¹¹.
+/// d/dx sinc(x) = (x cos x − sin x)/x² = −x/3 + x³/30 − …, to x¹³ (same scheme as
+/// [`one_minus_sinc_series`]).
 #[inline(always)]
 pub(crate) fn sinc_derivative_series(x: f64) -> f64 {
-    let x2 = x * x;
-    -x / 3.0
-        * (1.0
-            - x2 / 10.0
-                * (1.0 - x2 / 28.0 * (1.0 - x2 / 54.0 * (1.0 - x2 / 88.0 * (1.0 - x2 / 130.0)))))
+    let y = x * x;
+    let y2 = y * y;
+    x * ((-1.0 / 3.0 + y * (1.0 / 30.0))
+        + y2 * (-1.0 / 840.0 + y * (1.0 / 45360.0))
+        + y2 * y2 * ((-1.0 / 3991680.0 + y * (1.0 / 518918400.0)) + y2 * (-1.0 / 93405312000.0)))
 }

@@ -214,21 +214,15 @@ impl Quantities<f64> {
     pub fn check_finite(&self) -> Result<(), TerraError> {
         // Fast path: x·0 is ±0 for finite x and NaN otherwise, so the sum is 0 exactly when
         // every field is finite; the loop below only runs to name the first that is not.
-        let zero = self.slip * 0.0
-            + self.sinkage * 0.0
-            + self.entry_angle * 0.0
-            + self.exit_angle * 0.0
-            + self.max_stress_angle * 0.0
-            + self.max_normal_stress * 0.0
-            + self.max_shear_stress * 0.0
-            + self.load * 0.0
-            + self.torque * 0.0
-            + self.drawbar_pull * 0.0
-            + self.tractive_efficiency * 0.0
-            + self.dynamic_traction_ratio * 0.0
-            + self.pull_coefficient * 0.0
-            + self.tractive_coefficient * 0.0
-            + self.pull_efficiency * 0.0;
+        // Summed as a tree: it is the last step of every call, so its latency shows.
+        let zero = ((self.slip * 0.0 + self.sinkage * 0.0)
+            + (self.entry_angle * 0.0 + self.exit_angle * 0.0))
+            + ((self.max_stress_angle * 0.0 + self.max_normal_stress * 0.0)
+                + (self.max_shear_stress * 0.0 + self.load * 0.0))
+            + (((self.torque * 0.0 + self.drawbar_pull * 0.0)
+                + (self.tractive_efficiency * 0.0 + self.dynamic_traction_ratio * 0.0))
+                + ((self.pull_coefficient * 0.0 + self.tractive_coefficient * 0.0)
+                    + self.pull_efficiency * 0.0));
         if zero == 0.0 {
             return Ok(());
         }
