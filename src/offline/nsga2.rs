@@ -269,7 +269,7 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
         };
         let mut pos_fronts: Vec<Vec<usize>> = Vec::new();
         // per front, for three objectives: (f2, f3) steps, f2 increasing, f3 decreasing
-        let mut stairs: Vec<Vec<(f64, f64)>> = Vec::new();
+        let mut stairs: Vec<Vec<(f64, f64, f64)>> = Vec::new();
         for pos in 0..order.len() {
             let slot = if m == 2 {
                 // Two objectives: the front's last member has its smallest f2, so it alone
@@ -284,17 +284,20 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
                 // dominator iff some member has (f2, f3) ≤ p's, i.e. iff the front's
                 // staircase (its members' minimal points in the (f2, f3) plane) has, at the
                 // last step with f2 ≤ p.f2, an f3 below p.f3 (Kung, Luccio & Preparata 1975;
-                // Jensen 2003). O(log n) per front instead of a scan of the front. Equal f3
-                // (a tie, e.g. a duplicate, which must not count as a dominator) falls back
-                // to the exact scan.
-                pos_fronts.iter().zip(&stairs).position(|(front, stair)| {
-                    let (x, y) = (row(pos)[1], row(pos)[2]);
-                    let step = stair.partition_point(|&(f2, _)| f2 <= x);
-                    match step.checked_sub(1).map(|i| stair[i].1) {
+                // Jensen 2003). O(log n) per front instead of a scan of the front. Ties are
+                // exact too: each step keeps the f1 of the first member (smallest f1) at its
+                // (f2, f3); a step with p's f3 dominates p if its f2 is smaller, or if it is
+                // p's (f2, f3) point with a smaller f1 (an equal f1 is a duplicate, which does
+                // not dominate). No other member can: the staircase's f3 strictly decreases,
+                // so no earlier step has f3 ≤ p.f3.
+                stairs.iter().position(|stair| {
+                    let (f1, x, y) = (row(pos)[0], row(pos)[1], row(pos)[2]);
+                    let step = stair.partition_point(|&(f2, _, _)| f2 <= x);
+                    match step.checked_sub(1).map(|i| stair[i]) {
                         None => true,
-                        Some(f3) if f3 > y => true,
-                        Some(f3) if f3 < y => false,
-                        _ => !front.iter().rev().any(|&q| dominated_by(q, pos)),
+                        Some((_, f3, _)) if f3 > y => true,
+                        Some((_, f3, _)) if f3 < y => false,
+                        Some((f2, _, first_f1)) => f2 == x && first_f1 >= f1,
                     }
                 })
             } else {
@@ -316,7 +319,7 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
                 }
             };
             if m == 3 {
-                staircase_insert(&mut stairs[k], row(pos)[1], row(pos)[2]);
+                staircase_insert(&mut stairs[k], row(pos)[1], row(pos)[2], row(pos)[0]);
             }
         }
         fronts = pos_fronts
@@ -343,17 +346,22 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
 
 /// Add the point (x, y) to a staircase of minimal points (x strictly increasing, y strictly
 /// decreasing), dropping the steps it weakly dominates; a point weakly dominated by a step is
-/// not added.
-fn staircase_insert(stair: &mut Vec<(f64, f64)>, x: f64, y: f64) {
-    let mut at = stair.partition_point(|&(sx, _)| sx <= x);
+/// not added. `first` (the point's f1) is kept with a new step: members arrive in increasing
+/// f1, so it is the smallest f1 at that (x, y).
+fn staircase_insert(stair: &mut Vec<(f64, f64, f64)>, x: f64, y: f64, first: f64) {
+    let mut at = stair.partition_point(|&(sx, _, _)| sx <= x);
     if at > 0 && stair[at - 1].1 <= y {
         return;
     }
     if at > 0 && stair[at - 1].0 == x {
         at -= 1;
     }
-    let end = at + stair[at..].iter().take_while(|&&(_, sy)| sy >= y).count();
-    stair.splice(at..end, std::iter::once((x, y)));
+    let end = at
+        + stair[at..]
+            .iter()
+            .take_while(|&&(_, sy, _)| sy >= y)
+            .count();
+    stair.splice(at..end, std::iter::once((x, y, first)));
 }
 
 /// Crowding distance of the members `front` of `objectives` (Deb et al. 2002): per
