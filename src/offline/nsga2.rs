@@ -267,6 +267,11 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
             let (a, b) = (row(q), row(p));
             a[1..].iter().zip(&b[1..]).all(|(x, y)| x <= y) && a != b
         };
+        // Per member (in sort order) its front; per front what the queries need: the last
+        // member (two objectives), the staircase (three), all members (more). The fronts
+        // themselves are built at the end with exact sizes.
+        let mut front_of: Vec<u32> = Vec::with_capacity(order.len());
+        let mut lasts: Vec<usize> = Vec::new();
         let mut pos_fronts: Vec<Vec<usize>> = Vec::new();
         // per front, for three objectives: (f2, f3) steps, f2 increasing, f3 decreasing
         let mut stairs: Vec<Vec<(f64, f64, f64)>> = Vec::new();
@@ -276,9 +281,7 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
                 // decides whether the front holds a dominator (Jensen 2003). (Bisection over
                 // the fronts is valid too, but late in a run nearly every member joins the
                 // first or second front, where a linear search stops sooner.)
-                pos_fronts.iter().position(|front| {
-                    !dominated_by(*front.last().expect("fronts are never empty"), pos)
-                })
+                lasts.iter().position(|&q| !dominated_by(q, pos))
             } else if m == 3 {
                 // Three objectives: every earlier q has q.f1 ≤ p.f1, so front k holds a
                 // dominator iff some member has (f2, f3) ≤ p's, i.e. iff the front's
@@ -307,25 +310,31 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
                     .iter()
                     .position(|front| !front.iter().rev().any(|&q| dominated_by(q, pos)))
             };
-            let k = match slot {
-                Some(k) => {
-                    pos_fronts[k].push(pos);
-                    k
-                }
-                None => {
-                    pos_fronts.push(vec![pos]);
+            let k = slot.unwrap_or_else(|| {
+                lasts.push(pos);
+                if m == 3 {
                     stairs.push(Vec::new());
-                    pos_fronts.len() - 1
+                } else if m > 3 {
+                    pos_fronts.push(Vec::new());
                 }
-            };
+                lasts.len() - 1
+            });
+            front_of.push(k as u32);
+            lasts[k] = pos;
             if m == 3 {
                 staircase_insert(&mut stairs[k], row(pos)[1], row(pos)[2], row(pos)[0]);
+            } else if m > 3 {
+                pos_fronts[k].push(pos);
             }
         }
-        fronts = pos_fronts
-            .into_iter()
-            .map(|f| f.into_iter().map(|pos| order[pos]).collect())
-            .collect();
+        let mut sizes = vec![0usize; lasts.len()];
+        for &k in &front_of {
+            sizes[k as usize] += 1;
+        }
+        fronts = sizes.into_iter().map(Vec::with_capacity).collect();
+        for (pos, &k) in front_of.iter().enumerate() {
+            fronts[k as usize].push(order[pos]);
+        }
     } else {
         for &i in &order {
             let p = &pop[i];
