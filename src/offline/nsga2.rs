@@ -370,7 +370,16 @@ fn staircase_insert(stair: &mut Vec<(f64, f64, f64)>, x: f64, y: f64, first: f64
             .iter()
             .take_while(|&&(_, sy, _)| sy >= y)
             .count();
-    stair.splice(at..end, std::iter::once((x, y, first)));
+    // (`splice` does the same, with an iterator's overhead on every one of the pool's
+    // insertions)
+    match end - at {
+        0 => stair.insert(at, (x, y, first)),
+        1 => stair[at] = (x, y, first),
+        _ => {
+            stair[at] = (x, y, first);
+            stair.drain(at + 1..end);
+        }
+    }
 }
 
 /// Crowding distance of the members `front` of `objectives` (Deb et al. 2002): per
@@ -539,14 +548,14 @@ fn prune_from_orders(
     // removal only widens its neighbours' gaps, so distances never decrease and an entry's
     // key is at most its member's current distance: a popped entry whose key is current is
     // the minimum; one that is stale goes back with the current distance.
-    let mut heap: std::collections::BinaryHeap<(Reverse<i64>, u32)> = (0..n)
-        .map(|w| {
-            (
-                Reverse(total_order_key(distance(w, &prev, &next))),
-                w as u32,
-            )
-        })
-        .collect();
+    // Before any removal the distances are the one-shot crowding distances (same terms,
+    // same order of summation, hence the same bits), computed from the orders directly.
+    let mut heap: std::collections::BinaryHeap<(Reverse<i64>, u32)> =
+        crowding_from_orders(objectives, front, orders)
+            .into_iter()
+            .enumerate()
+            .map(|(w, d)| (Reverse(total_order_key(d)), w as u32))
+            .collect();
     for _ in keep..n {
         let w = loop {
             let (Reverse(key), w) = heap.pop().expect("one entry per remaining member");
