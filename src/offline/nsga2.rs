@@ -766,13 +766,17 @@ fn sbx_children(y1: f64, y2: f64, lo: f64, hi: f64, pw: &Powers, u: f64, swap: b
     // time), and the two chains of square roots in `root` are independent, so interleaving
     // them lets the second overlap the first's latency. Same operations on the same values
     // as the branchy form, hence the same bits.
-    let beta_lo = 1.0 + 2.0 * (a - lo) / span;
-    let beta_hi = 1.0 + 2.0 * (hi - b) / span;
-    let alpha_lo = 2.0 - 1.0 / pw.pow(beta_lo);
-    let alpha_hi = 2.0 - 1.0 / pw.pow(beta_hi);
+    // Two divisions on the way to the roots instead of four: β^−(η+1) as (1/β)^(η+1) with
+    // 1/β = span/(span + 2·gap), and u ≤ 1/α tested as u·α ≤ 1 (α ∈ (1, 2]). The same
+    // quantities up to rounding; the chain of divisions, powers and roots per variable is
+    // what limits SBX's speed.
+    let inv_beta_lo = span / (span + 2.0 * (a - lo));
+    let inv_beta_hi = span / (span + 2.0 * (hi - b));
+    let alpha_lo = 2.0 - pw.pow(inv_beta_lo);
+    let alpha_hi = 2.0 - pw.pow(inv_beta_hi);
     let arg = |alpha: f64| {
         let inner = u * alpha;
-        select(u <= 1.0 / alpha, inner, 1.0 / (2.0 - inner))
+        select(inner <= 1.0, inner, 1.0 / (2.0 - inner))
     };
     let (bq_lo, bq_hi) = pw.root2(arg(alpha_lo), arg(alpha_hi));
     let c1 = 0.5 * ((a + b) - bq_lo * span);
@@ -1335,6 +1339,38 @@ mod tests {
             s += a + b;
         }
         approx::assert_relative_eq!(s / n as f64, 1.0, epsilon = 1e-9);
+    }
+
+    #[test]
+    fn sbx_spread_factor_follows_the_sbx_distribution() {
+        // Far from the bounds the bounded form is Deb & Agrawal's SBX: the spread factor
+        // β = |c2 − c1| / |p2 − p1| has F(β) = ½β^(η+1) for β ≤ 1 and 1 − ½β^−(η+1) above.
+        // Empirical CDF at several β within 5 binomial sigmas, for η = 15 (square-root path)
+        // and η = 20 (table path).
+        for eta in [15.0, 20.0] {
+            let pw = Powers::new(eta);
+            let mut rng = Rng::new(77);
+            let n = 100_000;
+            let betas: Vec<f64> = (0..n)
+                .map(|_| {
+                    let (a, b) = sbx_pair(0.49, 0.51, -1e6, 1e6, &pw, &mut rng);
+                    (b - a).abs() / 0.02
+                })
+                .collect();
+            for beta in [0.9, 0.95, 0.98, 1.0, 1.02, 1.05, 1.1] {
+                let want = if beta <= 1.0 {
+                    0.5 * f64::powf(beta, eta + 1.0)
+                } else {
+                    1.0 - 0.5 * f64::powf(beta, -(eta + 1.0))
+                };
+                let got = betas.iter().filter(|&&b| b <= beta).count() as f64 / n as f64;
+                let sigma = (want * (1.0 - want) / n as f64).sqrt();
+                assert!(
+                    (got - want).abs() < 5.0 * sigma + 1e-9,
+                    "eta {eta} beta {beta}: {got} vs {want}"
+                );
+            }
+        }
     }
 
     #[test]
