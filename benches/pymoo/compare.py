@@ -122,7 +122,7 @@ def check_port(exe, soil, n=12, seed=0):
     return n, worst
 
 
-def run_ours(exe, problem, pop, gens, seed, tmp):
+def run_ours(exe, problem, pop, gens, seed, tmp, survival=None):
     out = os.path.join(tmp, f"{problem}-{seed}")
     timing = os.path.join(tmp, f"{problem}-{seed}.json")
     cmd = [exe, "optimize", "--quiet", "--population", str(pop), "--generations", str(gens),
@@ -131,6 +131,8 @@ def run_ours(exe, problem, pop, gens, seed, tmp):
         cmd += ["--preset", "ani2013-run1", "--soil", "ani2013-table5"]
     else:
         cmd += ["--test-problem", problem]
+    if survival:
+        cmd += ["--survival", survival]
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True)
@@ -177,6 +179,9 @@ def main():
     ap.add_argument("--repeats", type=int, default=3,
                     help="timed repeats per seed and tool; the minimum is reported (robust on a loaded machine)")
     ap.add_argument("--json", help="write the figures here")
+    ap.add_argument("--survival", choices=["iterative-crowding", "crowding"],
+                    help="our survival of the split front (default: terrafmu's default, "
+                         "iterative-crowding); pymoo always runs its default (one-shot crowding)")
     a = ap.parse_args()
     soil = load_soil("ani2013-table5")
     n, worst = check_port(a.terrafmu, soil)
@@ -186,6 +191,7 @@ def main():
     results = {"meta": dict(
         pymoo=pymoo.__version__, numpy=np.__version__, python=sys.version.split()[0],
         load_average_at_start=os.getloadavg(),
+        survival_ours=a.survival or "iterative-crowding (default)",
         timed=("terrafmu: optimiser wall time from the initial population's sampling to the "
                "final population (nsga2::run; process start-up, problem set-up and file output "
                "excluded); pymoo: wall time of minimize() (imports, problem and NSGA2() "
@@ -198,7 +204,7 @@ def main():
             hv = HV(ref_point=np.array(ref))
             rows = []
             for seed in range(1, a.seeds + 1):
-                ours = [run_ours(a.terrafmu, problem, pop, gens, seed, tmp)
+                ours = [run_ours(a.terrafmu, problem, pop, gens, seed, tmp, a.survival)
                         for _ in range(a.repeats)]
                 theirs = [run_pymoo(problem, pop, gens, seed, soil) for _ in range(a.repeats)]
                 F1, _, _, _, e1 = ours[0]
@@ -241,6 +247,8 @@ def main():
                   f"pymoo {summary['time_pymoo_median_s']*1e3:.0f} ms, speed-up median "
                   f"{summary['speedup_median']:.0f}x (seeds {summary['speedup_min']:.0f}-{summary['speedup_max']:.0f}x; whole process: wall {summary['speedup_process_median']:.0f}x, "
                   f"CPU {summary['cpu_speedup_process_median']:.0f}x)")
+    results["meta"]["load_average_at_end"] = os.getloadavg()
+    print(f"load average at the end {os.getloadavg()}")
     if a.json:
         with open(a.json, "w") as f:
             json.dump(results, f, indent=2)
