@@ -138,12 +138,31 @@ fn ratio_report() {
                 .unwrap(),
         );
     });
+    // one model evaluation each (angle-driven, no root find): the models' own cost ratio
+    let cf_angle = ns_per_call(400_000, |k| {
+        black_box(
+            ClosedForm
+                .at_entry_angle(&wheel, &soil, black_box(0.45), SLIPS[k % 8])
+                .unwrap(),
+        );
+    });
+    let int_angle = ns_per_call(8_000, |k| {
+        black_box(
+            Integral
+                .at_entry_angle(&wheel, &soil, black_box(0.45), SLIPS[k % 8])
+                .unwrap(),
+        );
+    });
     println!(
         "ratio (same run, best of 5 batches): closed form cold {cf:.0} ns/call, warm-started {warm:.0} ns/call, WarmStart {warm2:.0} ns/call, integral {int:.0} ns/call, integral/closed form = {:.0}x cold, {:.0}x warm, {:.0}x WarmStart  [soil {SOIL}, W = {LOAD} N, Ding wheel, slips {:?}]",
         int / cf,
         int / warm,
         int / warm2,
         SLIPS
+    );
+    println!(
+        "angle-driven, one evaluation (same run): closed form {cf_angle:.0} ns/call, integral {int_angle:.0} ns/call, integral/closed form = {:.0}x  [entry angle 0.45 rad]",
+        int_angle / cf_angle
     );
 }
 
