@@ -40,6 +40,7 @@ pub struct Soil {
 impl Soil {
     /// Check every field against its physical range (wider than MODEL.md §5's sanity
     /// ranges so that clays and snow fit; the ranges are stated in each error).
+    #[inline]
     pub fn validate(&self) -> Result<(), TerraError> {
         // Fast path, every range at once (this runs on every model call): the comparisons
         // are false for NaN and the bounds are finite, so this is the same test as the
@@ -60,8 +61,17 @@ impl Soil {
             & ok(self.lug_slip_end, 0.0, 1.0)
             & (self.lug_slip_end > self.lug_slip_start)
         {
-            return Ok(());
+            Ok(())
+        } else {
+            self.invalid_field()
         }
+    }
+
+    /// The error naming the first field out of range (out of line: never on the fast
+    /// path).
+    #[cold]
+    #[inline(never)]
+    fn invalid_field(&self) -> Result<(), TerraError> {
         check("cohesion", self.cohesion, 0.0, 1e6, "[0, 1e6] Pa")?;
         check(
             "friction_angle",

@@ -211,6 +211,7 @@ impl Quantities<f64> {
     }
 
     /// Every field finite, or the name of the first that is not.
+    #[inline]
     pub fn check_finite(&self) -> Result<(), TerraError> {
         // Fast path: x·0 is ±0 for finite x and NaN otherwise, so the sum is 0 exactly when
         // every field is finite; the loop below only runs to name the first that is not.
@@ -224,8 +225,16 @@ impl Quantities<f64> {
                 + ((self.pull_coefficient * 0.0 + self.tractive_coefficient * 0.0)
                     + self.pull_efficiency * 0.0));
         if zero == 0.0 {
-            return Ok(());
+            Ok(())
+        } else {
+            self.first_non_finite()
         }
+    }
+
+    /// The error naming the first non-finite field (out of line: never on the fast path).
+    #[cold]
+    #[inline(never)]
+    fn first_non_finite(&self) -> Result<(), TerraError> {
         let fields = [
             ("slip", self.slip),
             ("sinkage", self.sinkage),

@@ -39,6 +39,7 @@ impl Wheel {
     }
 
     /// Check every field against its physical range.
+    #[inline]
     pub fn validate(&self) -> Result<(), TerraError> {
         // Fast path, the same test as the checks below (false for NaN, finite bounds once
         // the radius passes); those only run to name the failing field.
@@ -48,8 +49,17 @@ impl Wheel {
             & ok(self.lug_height, 0.0, self.radius)
             & ok(self.lug_shearing_coefficient, 0.0, 1.0)
         {
-            return Ok(());
+            Ok(())
+        } else {
+            self.invalid_field()
         }
+    }
+
+    /// The error naming the first field out of range (out of line: never on the fast
+    /// path).
+    #[cold]
+    #[inline(never)]
+    fn invalid_field(&self) -> Result<(), TerraError> {
         check("radius", self.radius, 1e-3, 10.0, "(0.001, 10] m")?;
         check("width", self.width, 1e-3, 10.0, "(0.001, 10] m")?;
         check(
