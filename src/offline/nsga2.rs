@@ -2,7 +2,9 @@
 //!
 //! Parts: fast non-dominated sorting with Deb's constrained domination, crowding distance,
 //! binary constrained tournament, simulated binary crossover (SBX, bounded form of Deb's
-//! reference C code) and polynomial mutation (bounded form). All randomness comes from one
+//! reference C code), polynomial mutation (bounded form) and survival by fronts with the
+//! split front cut by iterative crowding pruning (Kukkonen & Deb 2006) or, optionally, by
+//! one-shot crowding. All randomness comes from one
 //! seeded [`Rng`] consumed in a fixed order on one thread; evaluation (which may run on
 //! rayon's pool) is a pure function of the decision vector, so a seed fixes the result
 //! bit for bit whether or not evaluation is parallel.
@@ -57,8 +59,10 @@ impl Individual {
     }
 }
 
-/// Settings of a run. Defaults are Deb's usual ones (and pymoo's): SBX probability 0.9,
-/// η_c = 15; polynomial mutation probability 1/n per variable, η_m = 20.
+/// Settings of a run. Operator defaults are Deb's usual ones (and pymoo's): SBX probability
+/// 0.9, η_c = 15; polynomial mutation probability 1/n per variable, η_m = 20. Survival
+/// defaults to iterative crowding pruning of the split front (pymoo's default is the
+/// one-shot cut, [`Survival::Crowding`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
     /// population size N (≥ 4, even sizes avoid a wasted child)
