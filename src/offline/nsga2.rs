@@ -562,12 +562,16 @@ fn prune_from_orders(
             .collect();
     for _ in keep..n {
         let w = loop {
-            let (Reverse(key), w) = heap.pop().expect("one entry per remaining member");
+            // A stale top is refreshed in place (one sift-down instead of a pop and a push);
+            // entries are distinct (positions are), so the pop order is the same either way.
+            let mut top = heap.peek_mut().expect("one entry per remaining member");
+            let (Reverse(key), w) = *top;
             let current = total_order_key(distance(w as usize, &prev, &next));
             if current == key {
+                std::collections::binary_heap::PeekMut::pop(top);
                 break w as usize;
             }
-            heap.push((Reverse(current), w));
+            *top = (Reverse(current), w);
         };
         removed[w] = true;
         for k in 0..m {
