@@ -280,6 +280,9 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
         // per front, for three objectives: (f2, f3) steps, f2 increasing, f3 decreasing
         let mut stairs: Vec<Vec<(f64, f64, f64)>> = Vec::new();
         for pos in 0..order.len() {
+            // The staircase search's result in the front p joins (the last one searched) is
+            // where the insertion goes: one binary search per member fewer.
+            let mut landing_step = 0;
             let slot = if m == 2 {
                 // Two objectives: the front's last member has its smallest f2, so it alone
                 // decides whether the front holds a dominator (Jensen 2003). (Bisection over
@@ -300,6 +303,7 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
                 stairs.iter().position(|stair| {
                     let (f1, x, y) = (row(pos)[0], row(pos)[1], row(pos)[2]);
                     let step = stair.partition_point(|&(f2, _, _)| f2 <= x);
+                    landing_step = step;
                     match step.checked_sub(1).map(|i| stair[i]) {
                         None => true,
                         Some((_, f3, _)) if f3 > y => true,
@@ -315,6 +319,7 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
                     .position(|front| !front.iter().rev().any(|&q| dominated_by(q, pos)))
             };
             let k = slot.unwrap_or_else(|| {
+                landing_step = 0;
                 lasts.push(pos);
                 if m == 3 {
                     stairs.push(Vec::new());
@@ -326,7 +331,13 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
             front_of.push(k as u32);
             lasts[k] = pos;
             if m == 3 {
-                staircase_insert(&mut stairs[k], row(pos)[1], row(pos)[2], row(pos)[0]);
+                staircase_insert(
+                    &mut stairs[k],
+                    landing_step,
+                    row(pos)[1],
+                    row(pos)[2],
+                    row(pos)[0],
+                );
             } else if m > 3 {
                 pos_fronts[k].push(pos);
             }
@@ -360,9 +371,10 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
 /// Add the point (x, y) to a staircase of minimal points (x strictly increasing, y strictly
 /// decreasing), dropping the steps it weakly dominates; a point weakly dominated by a step is
 /// not added. `first` (the point's f1) is kept with a new step: members arrive in increasing
-/// f1, so it is the smallest f1 at that (x, y).
-fn staircase_insert(stair: &mut Vec<(f64, f64, f64)>, x: f64, y: f64, first: f64) {
-    let mut at = stair.partition_point(|&(sx, _, _)| sx <= x);
+/// f1, so it is the smallest f1 at that (x, y). `at` is the number of steps with
+/// f2 ≤ x (the query's binary search, done once for both).
+fn staircase_insert(stair: &mut Vec<(f64, f64, f64)>, mut at: usize, x: f64, y: f64, first: f64) {
+    debug_assert_eq!(at, stair.partition_point(|&(sx, _, _)| sx <= x));
     if at > 0 && stair[at - 1].1 <= y {
         return;
     }
