@@ -215,31 +215,76 @@ fn total_order_key(v: f64) -> i64 {
 /// at the first front with no dominator. Same fronts as Deb's procedure (a test checks the
 /// rank definition directly), several times fewer dominance checks on NSGA-II populations.
 pub fn non_dominated_sort(pop: &[Individual]) -> Vec<Vec<usize>> {
-    let mut fronts = fronts_in_sort_order(pop);
+    let (mut fronts, _) = fronts_in_sort_order(pop, &[]);
     for front in &mut fronts {
         front.sort_unstable();
     }
     fronts
 }
 
+/// (violation, f₁, f₂, f₃, index) as integers ordered like `total_cmp`: with up to three
+/// objectives the tuple order is the whole lexicographic order (missing objectives are 0).
+type SortKey = (i64, i64, i64, i64, usize);
+
+fn sort_key(p: &Individual, i: usize) -> SortKey {
+    let f = |k: usize| p.f.get(k).map_or(0, |&v| total_order_key(v));
+    (total_order_key(p.violation), f(0), f(1), f(2), i)
+}
+
+/// The members' sort keys in increasing order (ties by index), for members with at most
+/// three objectives. `prefix` may hold the sorted keys of `pop[..prefix.len()]` (survival
+/// keeps its survivors' keys for the next generation, whose pool starts with them): then
+/// only the rest are sorted and the two runs merged.
+fn sorted_keys(pop: &[Individual], prefix: &[SortKey]) -> Vec<SortKey> {
+    debug_assert!(prefix.len() <= pop.len());
+    let k0 = prefix.len();
+    let mut tail: Vec<SortKey> = Vec::with_capacity(pop.len() - k0);
+    tail.extend(
+        pop[k0..]
+            .iter()
+            .enumerate()
+            .map(|(i, p)| sort_key(p, k0 + i)),
+    );
+    tail.sort_unstable();
+    if k0 == 0 {
+        return tail;
+    }
+    let mut keyed: Vec<SortKey> = Vec::with_capacity(pop.len());
+    let (mut a, mut b) = (0, 0);
+    while a < k0 && b < tail.len() {
+        if prefix[a] < tail[b] {
+            keyed.push(prefix[a]);
+            a += 1;
+        } else {
+            keyed.push(tail[b]);
+            b += 1;
+        }
+    }
+    keyed.extend_from_slice(&prefix[a..]);
+    keyed.extend_from_slice(&tail[b..]);
+    // Survivors with equal (violation, f) were ordered by their old indices, which need not
+    // be their new ones: then (rarely) sort again. Keys are distinct (indices are), so the
+    // sorted sequence is unique and the result is the same either way.
+    if !keyed.is_sorted() {
+        keyed.sort_unstable();
+    }
+    keyed
+}
+
 /// The fronts of [`non_dominated_sort`], each in the sort's (violation, f₁, f₂, …, index)
 /// order: survival reads f₁'s order (and, with two objectives, f₂'s) from it instead of
-/// sorting again.
-fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
-    // (violation, f1, f2, f3) cached contiguously as integers ordered like `total_cmp`: with
-    // up to three objectives the tuple order is the whole lexicographic order and sorts
-    // without a comparator closure; f4, … are compared only on ties.
-    let mut keyed: Vec<(i64, i64, i64, i64, usize)> = pop
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let f = |k: usize| p.f.get(k).map_or(0, |&v| total_order_key(v));
-            (total_order_key(p.violation), f(0), f(1), f(2), i)
-        })
-        .collect();
-    if pop.iter().all(|p| p.f.len() <= 3) {
-        keyed.sort_unstable();
+/// sorting again. Also the order itself (pool indices). `prefix` as in [`sorted_keys`]
+/// (used only with up to three objectives).
+fn fronts_in_sort_order(pop: &[Individual], prefix: &[SortKey]) -> (Vec<Vec<usize>>, Vec<usize>) {
+    let order: Vec<usize> = if pop.iter().all(|p| p.f.len() <= 3) {
+        sorted_keys(pop, prefix).into_iter().map(|k| k.4).collect()
     } else {
+        // f4, … compared only on ties of the first three
+        let mut keyed: Vec<SortKey> = pop
+            .iter()
+            .enumerate()
+            .map(|(i, p)| sort_key(p, i))
+            .collect();
         keyed.sort_unstable_by(|x, y| {
             (x.0, x.1, x.2, x.3)
                 .cmp(&(y.0, y.1, y.2, y.3))
@@ -254,18 +299,18 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
                 })
                 .then(x.4.cmp(&y.4))
         });
-    }
-    let order: Vec<usize> = keyed.into_iter().map(|k| k.4).collect();
+        keyed.into_iter().map(|k| k.4).collect()
+    };
     let mut fronts: Vec<Vec<usize>> = Vec::new();
     let m = pop.first().map_or(0, |p| p.f.len());
     if pop.iter().all(|p| p.feasible() && p.f.len() == m) {
         // All feasible (the usual case): objectives copied once into one contiguous array in
         // sort order. A member q before p in that order has q.f1 ≤ p.f1, so q dominates p
         // exactly when q.f_k ≤ p.f_k for k ≥ 2 and q ≠ p.
-        let flat: Vec<f64> = order
-            .iter()
-            .flat_map(|&i| pop[i].f.iter().copied())
-            .collect();
+        let mut flat: Vec<f64> = Vec::with_capacity(order.len() * m);
+        for &i in &order {
+            flat.extend_from_slice(&pop[i].f);
+        }
         let row = |pos: usize| &flat[pos * m..(pos + 1) * m];
         let dominated_by = |q: usize, p: usize| {
             let (a, b) = (row(q), row(p));
@@ -365,7 +410,7 @@ fn fronts_in_sort_order(pop: &[Individual]) -> Vec<Vec<usize>> {
             }
         }
     }
-    fronts
+    (fronts, order)
 }
 
 /// Add the point (x, y) to a staircase of minimal points (x strictly increasing, y strictly
@@ -1062,13 +1107,19 @@ impl MutationSkips {
 /// Keep the best `n` of `pool` by (front, crowding): whole fronts while they fit, then the
 /// first front that does not is cut by `survival`. Returns them ranked and crowded, in
 /// front order (the caller orders the final population); the others go to `spare`.
+///
+/// `keys`: on entry the sorted keys of the pool's leading members when the caller has them
+/// (the previous survivors, see [`sorted_keys`]), else empty; on return the survivors' keys
+/// in sort order, indexed by their positions in the returned population (empty with more
+/// than three objectives).
 fn survive(
     mut pool: Vec<Individual>,
     n: usize,
     survival: Survival,
     spare: &mut Vec<Individual>,
+    keys: &mut Vec<SortKey>,
 ) -> Vec<Individual> {
-    let fronts = fronts_in_sort_order(&pool);
+    let (fronts, order) = fronts_in_sort_order(&pool, keys);
     let mut keep: Vec<usize> = Vec::with_capacity(n);
     // (member, crowding) of the kept; crowding only for the fronts that are (partly) kept
     let mut assigned: Vec<(usize, usize, f64)> = Vec::with_capacity(n);
@@ -1111,6 +1162,19 @@ fn survive(
     for (i, r, d) in assigned {
         pool[i].rank = r;
         pool[i].crowding = d;
+    }
+    keys.clear();
+    if pool.iter().all(|p| p.f.len() <= 3) {
+        let mut new_position = vec![usize::MAX; pool.len()];
+        for (j, &i) in keep.iter().enumerate() {
+            new_position[i] = j;
+        }
+        keys.extend(
+            order
+                .iter()
+                .filter(|&&i| new_position[i] != usize::MAX)
+                .map(|&i| sort_key(&pool[i], new_position[i])),
+        );
     }
     let mut slots: Vec<Option<Individual>> = pool.into_iter().map(Some).collect();
     let kept = keep
@@ -1157,7 +1221,15 @@ pub fn run<P: Problem + ?Sized>(
     evaluate_all(problem, &mut initial, settings.parallel);
     // Members discarded by survival, reused as the next generation's children.
     let mut spare: Vec<Individual> = Vec::with_capacity(2 * settings.population);
-    let mut pop = survive(initial, settings.population, settings.survival, &mut spare);
+    // the survivors' sort keys, carried from one survival to the next
+    let mut keys: Vec<SortKey> = Vec::with_capacity(2 * settings.population);
+    let mut pop = survive(
+        initial,
+        settings.population,
+        settings.survival,
+        &mut spare,
+        &mut keys,
+    );
     let front_size = |p: &[Individual]| p.iter().filter(|i| i.rank == 0 && i.feasible()).count();
     observer(&Progress {
         generation: 0,
@@ -1189,7 +1261,13 @@ pub fn run<P: Problem + ?Sized>(
         }
         let mut pool = pop;
         pool.append(&mut offspring);
-        pop = survive(pool, settings.population, settings.survival, &mut spare);
+        pop = survive(
+            pool,
+            settings.population,
+            settings.survival,
+            &mut spare,
+            &mut keys,
+        );
         observer(&Progress {
             generation: gen,
             generations: settings.generations,
@@ -1225,6 +1303,52 @@ mod tests {
             rank: 0,
             crowding: 0.0,
         }
+    }
+
+    #[test]
+    fn carried_survivor_keys_give_the_same_order_as_a_full_sort() {
+        // Coarse grid values: many equal and duplicate objective vectors (the case where
+        // survivors' old and new index orders differ), some infeasible members.
+        let mut rng = Rng::new(7);
+        let member = |rng: &mut Rng, m: usize| {
+            let f: Vec<f64> = (0..m).map(|_| (rng.uniform() * 4.0).floor()).collect();
+            let v = if rng.uniform() < 0.2 {
+                (rng.uniform() * 2.0).floor()
+            } else {
+                0.0
+            };
+            ind(&f, v)
+        };
+        let mut merged_unsorted = 0;
+        for m in 1..=3 {
+            for trial in 0..60 {
+                let n = 4 + trial % 9;
+                let mut pop: Vec<Individual> = (0..2 * n).map(|_| member(&mut rng, m)).collect();
+                let (mut keys, mut spare) = (Vec::new(), Vec::new());
+                for _ in 0..3 {
+                    let survival = if trial % 2 == 0 {
+                        Survival::IterativeCrowding
+                    } else {
+                        Survival::Crowding
+                    };
+                    pop = survive(pop, n, survival, &mut spare, &mut keys);
+                    assert_eq!(keys.len(), pop.len());
+                    pop.extend((0..n).map(|_| member(&mut rng, m)));
+                    let full = sorted_keys(&pop, &[]);
+                    let mut naive = keys.clone();
+                    naive.extend(pop[n..].iter().enumerate().map(|(i, p)| sort_key(p, n + i)));
+                    naive.sort_by_key(|k| (k.0, k.1, k.2, k.3));
+                    merged_unsorted += usize::from(!naive.is_sorted());
+                    assert_eq!(sorted_keys(&pop, &keys), full, "m = {m}, trial {trial}");
+                    assert_eq!(
+                        fronts_in_sort_order(&pop, &keys),
+                        fronts_in_sort_order(&pop, &[])
+                    );
+                }
+            }
+        }
+        // the re-sort fallback was exercised
+        assert!(merged_unsorted > 0);
     }
 
     #[test]
