@@ -452,6 +452,40 @@ pub fn crowding_distance(objectives: &[&[f64]], front: &[usize]) -> Vec<f64> {
     crowding_from_orders(objectives, front, &orders)
 }
 
+/// Sort the positions w < 256 of `front` by objective k as single words: the value's
+/// `total_cmp`-ordered key with its low 8 bits replaced by w (one-word comparisons and moves
+/// instead of (key, position) pairs). Words whose top 56 key bits differ are then in the
+/// pairs' order; runs that agree there (equal values, mostly) are re-sorted by the full
+/// (key, position) pair, which gives exactly the pairs' order.
+fn sort_packed(objectives: &[&[f64]], front: &[usize], k: usize, packed: &mut Vec<u64>) {
+    debug_assert!(front.len() <= 256);
+    let key = |w: usize| total_order_key(objectives[front[w]][k]);
+    packed.clear();
+    packed.extend((0..front.len()).map(|w| {
+        let u = (key(w) as u64) ^ (1 << 63);
+        (u & !0xff) | w as u64
+    }));
+    packed.sort_unstable();
+    let n = packed.len();
+    let mut start = 0;
+    while start < n {
+        let high = packed[start] & !0xff;
+        let end = start
+            + 1
+            + packed[start + 1..]
+                .iter()
+                .take_while(|&&v| v & !0xff == high)
+                .count();
+        if end - start > 1 {
+            packed[start..end].sort_unstable_by_key(|&v| {
+                let w = (v & 0xff) as usize;
+                (key(w), w)
+            });
+        }
+        start = end;
+    }
+}
+
 /// Per objective k, the positions (in `front`) in increasing order of f_k, ties in a fixed
 /// order; flattened, objective k at `k·n..(k+1)·n`.
 struct ObjectiveOrders {
@@ -475,11 +509,15 @@ impl ObjectiveOrders {
         let m = front.first().map_or(0, |&i| objectives[i].len());
         let mut pos: Vec<u32> = Vec::with_capacity(n * m);
         let mut keyed: Vec<(i64, u32)> = Vec::with_capacity(n);
+        let mut packed: Vec<u64> = Vec::new();
         for k in 0..m {
             if k == 0 && first_sorted {
                 pos.extend(0..n as u32);
             } else if k == 1 && m == 2 && first_sorted && mutual_front {
                 pos.extend((0..n as u32).rev());
+            } else if n <= 256 {
+                sort_packed(objectives, front, k, &mut packed);
+                pos.extend(packed.iter().map(|&v| (v & 0xff) as u32));
             } else {
                 // Values as `total_cmp`-ordered integers: contiguous (key, position) pairs sort
                 // by plain integer order, ties by position.
@@ -1349,6 +1387,41 @@ mod tests {
         }
         // the re-sort fallback was exercised
         assert!(merged_unsorted > 0);
+    }
+
+    #[test]
+    fn packed_objective_sort_equals_the_pair_sort() {
+        // Values that collide in the packed words' top 56 key bits (equal, or differing
+        // only in the lowest mantissa bits), negative zero, infinities, front sizes to 256.
+        let mut rng = Rng::new(11);
+        for trial in 0..200 {
+            let n = 1 + rng.index(256);
+            let pts: Vec<Vec<f64>> = (0..n)
+                .map(|_| {
+                    let base = match rng.index(4) {
+                        0 => (rng.uniform() * 3.0).floor(),
+                        1 => f64::from_bits(1.0f64.to_bits() + rng.index(512) as u64),
+                        2 => [0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY][rng.index(4)],
+                        _ => rng.uniform() - 0.5,
+                    };
+                    vec![base]
+                })
+                .collect();
+            let objs: Vec<&[f64]> = pts.iter().map(|p| p.as_slice()).collect();
+            // a front listing the points in a scrambled order
+            let front: Vec<usize> = (0..n).map(|w| (w * 37 + trial) % n).collect();
+            let mut pairs: Vec<(i64, u32)> = front
+                .iter()
+                .enumerate()
+                .map(|(w, &i)| (total_order_key(objs[i][0]), w as u32))
+                .collect();
+            pairs.sort_unstable();
+            let mut packed = Vec::new();
+            sort_packed(&objs, &front, 0, &mut packed);
+            let got: Vec<u32> = packed.iter().map(|&v| (v & 0xff) as u32).collect();
+            let want: Vec<u32> = pairs.iter().map(|&(_, w)| w).collect();
+            assert_eq!(got, want, "trial {trial}, n = {n}");
+        }
     }
 
     #[test]
