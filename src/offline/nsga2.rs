@@ -238,14 +238,41 @@ fn sort_key(p: &Individual, i: usize) -> SortKey {
 fn sorted_keys(pop: &[Individual], prefix: &[SortKey]) -> Vec<SortKey> {
     debug_assert!(prefix.len() <= pop.len());
     let k0 = prefix.len();
-    let mut tail: Vec<SortKey> = Vec::with_capacity(pop.len() - k0);
-    tail.extend(
-        pop[k0..]
+    let rest = &pop[k0..];
+    let mut tail: Vec<SortKey> = Vec::with_capacity(rest.len());
+    if rest.len() <= 256 && rest.iter().all(|p| p.violation == 0.0 && !p.f.is_empty()) {
+        // All feasible (violation keys equal): sorted as single words, f₁'s key with its low
+        // 8 bits replaced by the position, as in `sort_packed`; runs equal in f₁'s top 56
+        // bits then re-sorted by the full key. Same order as the tuples' sort.
+        let high = |k: i64| ((k as u64) ^ (1 << 63)) & !0xff;
+        let mut packed: Vec<u64> = rest
             .iter()
             .enumerate()
-            .map(|(i, p)| sort_key(p, k0 + i)),
-    );
-    tail.sort_unstable();
+            .map(|(w, p)| high(total_order_key(p.f[0])) | w as u64)
+            .collect();
+        packed.sort_unstable();
+        tail.extend(packed.iter().map(|&v| {
+            let w = (v & 0xff) as usize;
+            sort_key(&rest[w], k0 + w)
+        }));
+        let mut start = 0;
+        while start < tail.len() {
+            let h = high(tail[start].1);
+            let end = start
+                + 1
+                + tail[start + 1..]
+                    .iter()
+                    .take_while(|t| high(t.1) == h)
+                    .count();
+            if end - start > 1 {
+                tail[start..end].sort_unstable();
+            }
+            start = end;
+        }
+    } else {
+        tail.extend(rest.iter().enumerate().map(|(i, p)| sort_key(p, k0 + i)));
+        tail.sort_unstable();
+    }
     if k0 == 0 {
         return tail;
     }
@@ -1372,7 +1399,13 @@ mod tests {
                     pop = survive(pop, n, survival, &mut spare, &mut keys);
                     assert_eq!(keys.len(), pop.len());
                     pop.extend((0..n).map(|_| member(&mut rng, m)));
-                    let full = sorted_keys(&pop, &[]);
+                    let mut full: Vec<SortKey> = pop
+                        .iter()
+                        .enumerate()
+                        .map(|(i, p)| sort_key(p, i))
+                        .collect();
+                    full.sort_unstable();
+                    assert_eq!(sorted_keys(&pop, &[]), full, "m = {m}, trial {trial}");
                     let mut naive = keys.clone();
                     naive.extend(pop[n..].iter().enumerate().map(|(i, p)| sort_key(p, n + i)));
                     naive.sort_by_key(|k| (k.0, k.1, k.2, k.3));
