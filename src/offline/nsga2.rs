@@ -632,6 +632,11 @@ fn prune_from_orders(
         return (Vec::new(), Vec::new());
     }
     let m = orders.m;
+    match m {
+        2 => return prune_fixed::<2>(objectives, front, orders, keep),
+        3 => return prune_fixed::<3>(objectives, front, orders, keep),
+        _ => {}
+    }
     const NONE: u32 = u32::MAX;
     // Per objective k, at k·n + w: the value of position w and its neighbours in that
     // objective's order (a doubly linked list that removals unlink).
@@ -708,6 +713,87 @@ fn prune_from_orders(
     }
     let kept: Vec<usize> = (0..n).filter(|&w| !removed[w]).collect();
     let d = kept.iter().map(|&w| distance(w, &prev, &next)).collect();
+    (kept, d)
+}
+
+/// [`prune_from_orders`] for a fixed number of objectives M (two and three: the usual
+/// cases): a member's M values and M neighbour pairs stored together (one or two cache
+/// lines per distance instead of 3·M scattered reads, no index arithmetic or bounds checks
+/// per objective). The same operations in the same order, hence the same result bit for
+/// bit (test `iterative_pruning_agrees_with_its_definition` covers both paths).
+fn prune_fixed<const M: usize>(
+    objectives: &[&[f64]],
+    front: &[usize],
+    orders: &ObjectiveOrders,
+    keep: usize,
+) -> (Vec<usize>, Vec<f64>) {
+    const NONE: u32 = u32::MAX;
+    let n = front.len();
+    debug_assert!(0 < keep && keep < n && orders.m == M);
+    let value: Vec<[f64; M]> = front
+        .iter()
+        .map(|&i| std::array::from_fn(|k| objectives[i][k]))
+        .collect();
+    // per member, per objective: [previous, next] in that objective's order
+    let mut link: Vec<[[u32; 2]; M]> = vec![[[NONE; 2]; M]; n];
+    let mut scale = [0.0; M];
+    for k in 0..M {
+        let order = orders.of(k);
+        for pair in order.windows(2) {
+            link[pair[0] as usize][k][1] = pair[1];
+            link[pair[1] as usize][k][0] = pair[0];
+        }
+        let range = value[order[n - 1] as usize][k] - value[order[0] as usize][k];
+        scale[k] = if range > 0.0 && range.is_finite() {
+            1.0 / range
+        } else {
+            0.0
+        };
+    }
+    let distance = |w: usize, link: &[[[u32; 2]; M]]| -> f64 {
+        let mut d = 0.0;
+        for (k, &[p, q]) in link[w].iter().enumerate() {
+            if p == NONE || q == NONE {
+                return f64::INFINITY;
+            }
+            if scale[k] > 0.0 {
+                d += (value[q as usize][k] - value[p as usize][k]) * scale[k];
+            }
+        }
+        d
+    };
+    let mut removed = vec![false; n];
+    // the same lazy min-heap as `prune_from_orders`
+    let mut heap: std::collections::BinaryHeap<(Reverse<i64>, u32)> =
+        crowding_from_orders(objectives, front, orders)
+            .into_iter()
+            .enumerate()
+            .map(|(w, d)| (Reverse(total_order_key(d)), w as u32))
+            .collect();
+    for _ in keep..n {
+        let w = loop {
+            let mut top = heap.peek_mut().expect("one entry per remaining member");
+            let (Reverse(key), w) = *top;
+            let current = total_order_key(distance(w as usize, &link));
+            if current == key {
+                std::collections::binary_heap::PeekMut::pop(top);
+                break w as usize;
+            }
+            *top = (Reverse(current), w);
+        };
+        removed[w] = true;
+        for k in 0..M {
+            let [p, q] = link[w][k];
+            if p != NONE {
+                link[p as usize][k][1] = q;
+            }
+            if q != NONE {
+                link[q as usize][k][0] = p;
+            }
+        }
+    }
+    let kept: Vec<usize> = (0..n).filter(|&w| !removed[w]).collect();
+    let d = kept.iter().map(|&w| distance(w, &link)).collect();
     (kept, d)
 }
 
@@ -1702,6 +1788,9 @@ mod tests {
             (3, 60, 25, false),
             (2, 50, 20, true),
             (3, 45, 30, true),
+            // four objectives: the general path (two and three have their own)
+            (4, 40, 15, false),
+            (4, 40, 22, true),
         ] {
             for _ in 0..20 {
                 // Non-dominated 2-D points on a line, or arbitrary points (the pruning does not
