@@ -374,7 +374,7 @@ fn fronts_in_sort_order(pop: &[Individual], prefix: &[SortKey]) -> (Vec<Vec<usiz
                 // so no earlier step has f3 ≤ p.f3.
                 stairs.iter().position(|stair| {
                     let (f1, x, y) = (row(pos)[0], row(pos)[1], row(pos)[2]);
-                    let step = stair.partition_point(|&(f2, _, _)| f2 <= x);
+                    let step = steps_at_or_below(stair, x);
                     landing_step = step;
                     match step.checked_sub(1).map(|i| stair[i]) {
                         None => true,
@@ -439,6 +439,22 @@ fn fronts_in_sort_order(pop: &[Individual], prefix: &[SortKey]) -> (Vec<Vec<usiz
     }
     (fronts, order)
 }
+
+/// The number of steps with f2 ≤ x (f2 strictly increasing). Short staircases (most, in
+/// NSGA-II pools) by counting — independent comparisons the processor overlaps — instead
+/// of a binary search, whose steps each wait for the previous load and compare.
+#[inline(always)]
+fn steps_at_or_below(stair: &[(f64, f64, f64)], x: f64) -> usize {
+    if stair.len() <= STAIR_COUNT_MAX {
+        stair.iter().map(|&(f2, _, _)| usize::from(f2 <= x)).sum()
+    } else {
+        stair.partition_point(|&(f2, _, _)| f2 <= x)
+    }
+}
+
+/// Up to this length a staircase is searched by counting (measured: 40 beat 16 and the
+/// binary search on DTLZ2 and run 1 pools of 200).
+const STAIR_COUNT_MAX: usize = 40;
 
 /// Add the point (x, y) to a staircase of minimal points (x strictly increasing, y strictly
 /// decreasing), dropping the steps it weakly dominates; a point weakly dominated by a step is
@@ -1540,6 +1556,33 @@ mod tests {
             let got: Vec<u32> = packed.iter().map(|&v| (v & 0xff) as u32).collect();
             let want: Vec<u32> = pairs.iter().map(|&(_, w)| w).collect();
             assert_eq!(got, want, "trial {trial}, n = {n}");
+        }
+    }
+
+    #[test]
+    fn staircase_step_count_equals_the_binary_search() {
+        // both sides of STAIR_COUNT_MAX, queries on, between and outside the steps
+        let mut rng = Rng::new(5);
+        for len in 0..(3 * STAIR_COUNT_MAX) {
+            let mut x = 0.0;
+            let stair: Vec<(f64, f64, f64)> = (0..len)
+                .map(|i| {
+                    x += 0.5 + rng.uniform();
+                    (x, -(i as f64), 0.0)
+                })
+                .collect();
+            for _ in 0..20 {
+                let q = if len > 0 && rng.coin() {
+                    stair[rng.index(len)].0
+                } else {
+                    rng.uniform() * (x + 2.0) - 1.0
+                };
+                assert_eq!(
+                    steps_at_or_below(&stair, q),
+                    stair.partition_point(|&(f2, _, _)| f2 <= q),
+                    "len {len}, q {q}"
+                );
+            }
         }
     }
 
