@@ -150,9 +150,13 @@ def run_ours(exe, problem, pop, gens, seed, tmp, survival=None):
     return F, wall, process, cpu, evals
 
 
-def run_pymoo(problem, pop, gens, seed, soil):
+def run_pymoo(problem, pop, gens, seed, soil, crowding="cd"):
     p = Run1(soil) if problem == "run1" else get_problem(problem)
-    algo = NSGA2(pop_size=pop)
+    if crowding == "cd":
+        algo = NSGA2(pop_size=pop)  # pymoo's default survival
+    else:
+        from pymoo.operators.survival.rank_and_crowding import RankAndCrowding
+        algo = NSGA2(pop_size=pop, survival=RankAndCrowding(crowding_func=crowding))
     c0 = time.process_time()
     t0 = time.perf_counter()
     # pymoo counts the initial population as generation 1: gens + 1 gives the same number
@@ -179,6 +183,9 @@ def main():
     ap.add_argument("--repeats", type=int, default=3,
                     help="timed repeats per seed and tool; the minimum is reported (robust on a loaded machine)")
     ap.add_argument("--json", help="write the figures here")
+    ap.add_argument("--pymoo-crowding", choices=["cd", "pcd"], default="cd",
+                    help="pymoo's crowding function: cd (its NSGA2 default, one-shot) or pcd "
+                         "(pruning crowding distance, the counterpart of our iterative cut)")
     ap.add_argument("--survival", choices=["iterative-crowding", "crowding"],
                     help="our survival of the split front (default: terrafmu's default, "
                          "iterative-crowding); pymoo always runs its default (one-shot crowding)")
@@ -192,6 +199,7 @@ def main():
         pymoo=pymoo.__version__, numpy=np.__version__, python=sys.version.split()[0],
         load_average_at_start=os.getloadavg(),
         survival_ours=a.survival or "iterative-crowding (default)",
+        pymoo_crowding=a.pymoo_crowding,
         timed=("terrafmu: optimiser wall time from the initial population's sampling to the "
                "final population (nsga2::run; process start-up, problem set-up and file output "
                "excluded); pymoo: wall time of minimize() (imports, problem and NSGA2() "
@@ -201,12 +209,19 @@ def main():
     print(f"pymoo {pymoo.__version__}, numpy {np.__version__}, load average {os.getloadavg()}")
     with tempfile.TemporaryDirectory() as tmp:
         for problem, pop, gens, ref in CASES:
+            if a.pymoo_crowding == "pcd" and len(ref) > 2:
+                # pymoo 0.6.2 with pcd died with a segmentation fault on DTLZ2 (seed 1; DTLZ1
+                # ran), which kills this process: the three-objective cases are skipped
+                print(f"{problem}: skipped (pymoo's pcd segfaulted on DTLZ2; "
+                      f"{len(ref)}-objective cases are not run with it)")
+                continue
             hv = HV(ref_point=np.array(ref))
             rows = []
             for seed in range(1, a.seeds + 1):
                 ours = [run_ours(a.terrafmu, problem, pop, gens, seed, tmp, a.survival)
                         for _ in range(a.repeats)]
-                theirs = [run_pymoo(problem, pop, gens, seed, soil) for _ in range(a.repeats)]
+                theirs = [run_pymoo(problem, pop, gens, seed, soil, a.pymoo_crowding)
+                          for _ in range(a.repeats)]
                 F1, _, _, _, e1 = ours[0]
                 F2, _, _, e2 = theirs[0]
                 if any(not np.array_equal(o[0], F1) for o in ours):
