@@ -677,7 +677,7 @@ fn prune_from_orders(
             0.0
         };
     }
-    let distance = |w: usize, prev: &[u32], next: &[u32]| -> f64 {
+    let distance = |(prev, next): &(Vec<u32>, Vec<u32>), w: usize| -> f64 {
         let mut d = 0.0;
         for k in 0..m {
             let (p, q) = (prev[k * n + w], next[k * n + w]);
@@ -690,26 +690,59 @@ fn prune_from_orders(
         }
         d
     };
+    let mut links = (prev, next);
+    let removed = remove_most_crowded(
+        &mut links,
+        crowding_from_orders(objectives, front, orders),
+        keep,
+        distance,
+        |(prev, next), w| {
+            for k in 0..m {
+                let (p, q) = (prev[k * n + w], next[k * n + w]);
+                if p != NONE {
+                    next[k * n + p as usize] = q;
+                }
+                if q != NONE {
+                    prev[k * n + q as usize] = p;
+                }
+            }
+        },
+    );
+    let kept: Vec<usize> = (0..n).filter(|&w| !removed[w]).collect();
+    let d = kept.iter().map(|&w| distance(&links, w)).collect();
+    (kept, d)
+}
+
+/// The removal loop both pruning paths share: drop the member with the smallest current
+/// crowding distance until `keep` remain, unlinking each from its neighbours; returns
+/// which positions were removed. `initial` are the one-shot crowding distances (before any
+/// removal, the same terms in the same order of summation as `distance`, hence the same
+/// bits).
+///
+/// A min-heap on (distance, later position first), one entry per remaining member, kept
+/// lazily: a removal only widens its neighbours' gaps, so distances never decrease and an
+/// entry's key is at most its member's current distance; a top entry whose key is current
+/// is the minimum, a stale one is refreshed in place (one sift-down instead of a pop and a
+/// push; entries are distinct, so the pop order is the same either way).
+fn remove_most_crowded<S>(
+    links: &mut S,
+    initial: Vec<f64>,
+    keep: usize,
+    distance: impl Fn(&S, usize) -> f64,
+    unlink: impl Fn(&mut S, usize),
+) -> Vec<bool> {
+    let n = initial.len();
     let mut removed = vec![false; n];
-    // Min-heap on (distance, later position first), one entry per remaining member. A
-    // removal only widens its neighbours' gaps, so distances never decrease and an entry's
-    // key is at most its member's current distance: a popped entry whose key is current is
-    // the minimum; one that is stale goes back with the current distance.
-    // Before any removal the distances are the one-shot crowding distances (same terms,
-    // same order of summation, hence the same bits), computed from the orders directly.
-    let mut heap: std::collections::BinaryHeap<(Reverse<i64>, u32)> =
-        crowding_from_orders(objectives, front, orders)
-            .into_iter()
-            .enumerate()
-            .map(|(w, d)| (Reverse(total_order_key(d)), w as u32))
-            .collect();
+    let mut heap: std::collections::BinaryHeap<(Reverse<i64>, u32)> = initial
+        .into_iter()
+        .enumerate()
+        .map(|(w, d)| (Reverse(total_order_key(d)), w as u32))
+        .collect();
     for _ in keep..n {
         let w = loop {
-            // A stale top is refreshed in place (one sift-down instead of a pop and a push);
-            // entries are distinct (positions are), so the pop order is the same either way.
             let mut top = heap.peek_mut().expect("one entry per remaining member");
             let (Reverse(key), w) = *top;
-            let current = total_order_key(distance(w as usize, &prev, &next));
+            let current = total_order_key(distance(links, w as usize));
             if current == key {
                 std::collections::binary_heap::PeekMut::pop(top);
                 break w as usize;
@@ -717,19 +750,9 @@ fn prune_from_orders(
             *top = (Reverse(current), w);
         };
         removed[w] = true;
-        for k in 0..m {
-            let (p, q) = (prev[k * n + w], next[k * n + w]);
-            if p != NONE {
-                next[k * n + p as usize] = q;
-            }
-            if q != NONE {
-                prev[k * n + q as usize] = p;
-            }
-        }
+        unlink(links, w);
     }
-    let kept: Vec<usize> = (0..n).filter(|&w| !removed[w]).collect();
-    let d = kept.iter().map(|&w| distance(w, &prev, &next)).collect();
-    (kept, d)
+    removed
 }
 
 /// [`prune_from_orders`] for a fixed number of objectives M (two and three: the usual
@@ -766,7 +789,7 @@ fn prune_fixed<const M: usize>(
             0.0
         };
     }
-    let distance = |w: usize, link: &[[[u32; 2]; M]]| -> f64 {
+    let distance = |link: &Vec<[[u32; 2]; M]>, w: usize| -> f64 {
         let mut d = 0.0;
         for (k, &[p, q]) in link[w].iter().enumerate() {
             if p == NONE || q == NONE {
@@ -778,38 +801,25 @@ fn prune_fixed<const M: usize>(
         }
         d
     };
-    let mut removed = vec![false; n];
-    // the same lazy min-heap as `prune_from_orders`
-    let mut heap: std::collections::BinaryHeap<(Reverse<i64>, u32)> =
-        crowding_from_orders(objectives, front, orders)
-            .into_iter()
-            .enumerate()
-            .map(|(w, d)| (Reverse(total_order_key(d)), w as u32))
-            .collect();
-    for _ in keep..n {
-        let w = loop {
-            let mut top = heap.peek_mut().expect("one entry per remaining member");
-            let (Reverse(key), w) = *top;
-            let current = total_order_key(distance(w as usize, &link));
-            if current == key {
-                std::collections::binary_heap::PeekMut::pop(top);
-                break w as usize;
+    let removed = remove_most_crowded(
+        &mut link,
+        crowding_from_orders(objectives, front, orders),
+        keep,
+        distance,
+        |link, w| {
+            for k in 0..M {
+                let [p, q] = link[w][k];
+                if p != NONE {
+                    link[p as usize][k][1] = q;
+                }
+                if q != NONE {
+                    link[q as usize][k][0] = p;
+                }
             }
-            *top = (Reverse(current), w);
-        };
-        removed[w] = true;
-        for k in 0..M {
-            let [p, q] = link[w][k];
-            if p != NONE {
-                link[p as usize][k][1] = q;
-            }
-            if q != NONE {
-                link[q as usize][k][0] = p;
-            }
-        }
-    }
+        },
+    );
     let kept: Vec<usize> = (0..n).filter(|&w| !removed[w]).collect();
-    let d = kept.iter().map(|&w| distance(w, &link)).collect();
+    let d = kept.iter().map(|&w| distance(&link, w)).collect();
     (kept, d)
 }
 
