@@ -4,39 +4,40 @@ mod common;
 
 use std::process::Command;
 
-fn cosim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_terrafmu"))
-        .arg("cosim")
-        .args(args)
-        .output()
-        .expect("run terrafmu")
-}
-
-#[test]
-fn writes_every_output_at_every_communication_point() {
+/// `terrafmu cosim` on the built TerraWheel FMU with `input_csv` as the input file, writing
+/// `out.csv` in a fresh directory, with the step and stop time and any further options.
+/// Returns the process output, the output path and the directory (kept alive by the caller).
+fn cosim(
+    input_csv: &str,
+    step: &str,
+    stop: &str,
+    extra: &[&str],
+) -> (std::process::Output, std::path::PathBuf, tempfile::TempDir) {
     let fmu = common::wheel_fmu_path();
     let dir = tempfile::tempdir().unwrap();
     let input = dir.path().join("in.csv");
     let output = dir.path().join("out.csv");
-    std::fs::write(
-        &input,
+    std::fs::write(&input, input_csv).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_terrafmu"))
+        .arg("cosim")
+        .args(["--fmu", fmu.to_str().unwrap()])
+        .args(["--input", input.to_str().unwrap()])
+        .args(["--output", output.to_str().unwrap()])
+        .args(["--step", step, "--stop", stop])
+        .args(extra)
+        .output()
+        .expect("run terrafmu");
+    (out, output, dir)
+}
+
+#[test]
+fn writes_every_output_at_every_communication_point() {
+    let (out, output, _dir) = cosim(
         "time,normal_load,angular_velocity,forward_velocity\n0,80,1,0.13\n0.5,100,1.2,0.1\n",
-    )
-    .unwrap();
-    let out = cosim(&[
-        "--fmu",
-        fmu.to_str().unwrap(),
-        "--input",
-        input.to_str().unwrap(),
-        "--output",
-        output.to_str().unwrap(),
-        "--step",
         "0.1",
-        "--stop",
         "0.5",
-        "--param",
-        "wheel_width=0.2",
-    ]);
+        &["--param", "wheel_width=0.2"],
+    );
     assert!(
         out.status.success(),
         "{}",
@@ -67,30 +68,13 @@ fn writes_every_output_at_every_communication_point() {
 
 #[test]
 fn a_discarded_step_fails_the_command_and_keeps_the_rows_before_it() {
-    let fmu = common::wheel_fmu_path();
-    let dir = tempfile::tempdir().unwrap();
-    let input = dir.path().join("in.csv");
-    let output = dir.path().join("out.csv");
     // The load turns negative from t = 0.3 on (held): that step is discarded.
-    std::fs::write(
-        &input,
+    let (out, output, _dir) = cosim(
         "time,normal_load,angular_velocity,forward_velocity\n0,80,1,0.13\n0.3,80,1,0.13\n0.3,-5,1,0.13\n",
-    )
-    .unwrap();
-    let out = cosim(&[
-        "--fmu",
-        fmu.to_str().unwrap(),
-        "--input",
-        input.to_str().unwrap(),
-        "--output",
-        output.to_str().unwrap(),
-        "--step",
         "0.1",
-        "--stop",
         "1",
-        "--interpolation",
-        "hold",
-    ]);
+        &["--interpolation", "hold"],
+    );
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("Discard"), "{stderr}");
@@ -101,22 +85,7 @@ fn a_discarded_step_fails_the_command_and_keeps_the_rows_before_it() {
 
 #[test]
 fn an_input_column_that_names_no_input_is_an_error() {
-    let fmu = common::wheel_fmu_path();
-    let dir = tempfile::tempdir().unwrap();
-    let input = dir.path().join("in.csv");
-    std::fs::write(&input, "time,normal_lod\n0,80\n").unwrap();
-    let out = cosim(&[
-        "--fmu",
-        fmu.to_str().unwrap(),
-        "--input",
-        input.to_str().unwrap(),
-        "--output",
-        dir.path().join("o.csv").to_str().unwrap(),
-        "--step",
-        "0.1",
-        "--stop",
-        "1",
-    ]);
+    let (out, _, _dir) = cosim("time,normal_lod\n0,80\n", "0.1", "1", &[]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("normal_lod"));
 }
