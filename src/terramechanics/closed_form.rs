@@ -165,7 +165,6 @@ pub struct Contact<R> {
     rs: f64,
     tan_phi: f64,
     cohesion: f64,
-    shear_modulus: f64,
     /// 1/K (1/m)
     inv_shear_modulus: f64,
     sinkage_modulus: f64,
@@ -192,7 +191,6 @@ impl<R: Real> Contact<R> {
             rs: wheel.shearing_radius(),
             tan_phi: soil.friction_angle.tan(),
             cohesion: soil.cohesion,
-            shear_modulus: soil.shear_modulus,
             inv_shear_modulus: 1.0 / soil.shear_modulus,
             sinkage_modulus: soil.sinkage_modulus,
             sinkage_exponent: soil.sinkage_exponent,
@@ -271,7 +269,6 @@ impl<R: Real> Contact<R> {
             rs: self.rs,
             tan_phi: self.tan_phi,
             cohesion: self.cohesion,
-            shear_modulus: self.shear_modulus,
             inv_shear_modulus: self.inv_shear_modulus,
             sinkage_modulus: self.sinkage_modulus,
             sinkage_exponent: self.sinkage_exponent,
