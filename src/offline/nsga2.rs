@@ -958,6 +958,31 @@ impl Powers {
             None => (self.root(x), self.root(y)),
         }
     }
+    /// [`Self::pow`] and [`Self::root2`] of two values with eta + 1 = 2^D fixed at compile
+    /// time when D > 0 (η = 15, the default: D = 4): the squarings and square roots unrolled
+    /// and paired, no loop counter or depth test per variable. The same operations as the
+    /// run-time forms, hence the same bits; D = 0 defers to them.
+    #[inline(always)]
+    fn pow_pair<const D: u32>(&self, x: f64, y: f64) -> (f64, f64) {
+        if D == 0 {
+            return (self.pow(x), self.pow(y));
+        }
+        debug_assert_eq!(self.sqrt_depth, Some(D));
+        let (mut a, mut b) = (x, y);
+        for _ in 0..D {
+            a *= a;
+            b *= b;
+        }
+        (a, b)
+    }
+    #[inline(always)]
+    fn root_pair<const D: u32>(&self, x: f64, y: f64) -> (f64, f64) {
+        if D == 0 {
+            return self.root2(x, y);
+        }
+        debug_assert_eq!(self.sqrt_depth, Some(D));
+        sqrt_pair_repeated::<D>(x, y)
+    }
     /// x^(1/(eta+1)), x ≥ 0
     #[inline(always)]
     fn root(&self, x: f64) -> f64 {
@@ -978,6 +1003,35 @@ impl Powers {
     }
 }
 
+/// (x, y) through D square roots, the two chains in one two-lane instruction per step
+/// (SSE2's `sqrtpd`, correctly rounded like `f64::sqrt`). Square roots share the divider
+/// with divisions, whose throughput bounds SBX: written as scalars, the unrolled chains
+/// compile to two `sqrtsd` per step and SBX runs 20 % slower.
+#[inline(always)]
+fn sqrt_pair_repeated<const D: u32>(x: f64, y: f64) -> (f64, f64) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_cvtsd_f64, _mm_set_pd, _mm_sqrt_pd, _mm_unpackhi_pd};
+        // SAFETY: SSE2 is part of the x86_64 baseline; the intrinsics only compute.
+        unsafe {
+            let mut v = _mm_set_pd(y, x);
+            for _ in 0..D {
+                v = _mm_sqrt_pd(v);
+            }
+            (_mm_cvtsd_f64(v), _mm_cvtsd_f64(_mm_unpackhi_pd(v, v)))
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let (mut a, mut b) = (x, y);
+        for _ in 0..D {
+            a = a.sqrt();
+            b = b.sqrt();
+        }
+        (a, b)
+    }
+}
+
 /// Whether SBX changes a variable pair at all (a zero span or a fixed variable leaves the
 /// parents' values, and draws no random numbers).
 fn sbx_applies(y1: f64, y2: f64, lo: f64, hi: f64) -> bool {
@@ -994,13 +1048,21 @@ fn sbx_pair(y1: f64, y2: f64, lo: f64, hi: f64, pw: &Powers, rng: &mut Rng) -> (
     }
     let u = rng.uniform();
     let swap = rng.uniform() < 0.5;
-    sbx_children(y1, y2, lo, hi, pw, u, swap)
+    sbx_children::<0>(y1, y2, lo, hi, pw, u, swap)
 }
 
 /// The SBX children of a pair for which [`sbx_applies`], given its two random draws: `u`
 /// for the spread factor and `swap` for which child goes to which side.
 #[inline(always)]
-fn sbx_children(y1: f64, y2: f64, lo: f64, hi: f64, pw: &Powers, u: f64, swap: bool) -> (f64, f64) {
+fn sbx_children<const D: u32>(
+    y1: f64,
+    y2: f64,
+    lo: f64,
+    hi: f64,
+    pw: &Powers,
+    u: f64,
+    swap: bool,
+) -> (f64, f64) {
     let (a, b) = if y1 < y2 { (y1, y2) } else { (y2, y1) };
     let span = b - a;
     // The spread factors of both children are computed side by side and without branches:
@@ -1014,13 +1076,13 @@ fn sbx_children(y1: f64, y2: f64, lo: f64, hi: f64, pw: &Powers, u: f64, swap: b
     // what limits SBX's speed.
     let inv_beta_lo = span / (span + 2.0 * (a - lo));
     let inv_beta_hi = span / (span + 2.0 * (hi - b));
-    let alpha_lo = 2.0 - pw.pow(inv_beta_lo);
-    let alpha_hi = 2.0 - pw.pow(inv_beta_hi);
+    let (pow_lo, pow_hi) = pw.pow_pair::<D>(inv_beta_lo, inv_beta_hi);
+    let (alpha_lo, alpha_hi) = (2.0 - pow_lo, 2.0 - pow_hi);
     let arg = |alpha: f64| {
         let inner = u * alpha;
         select(inner <= 1.0, inner, 1.0 / (2.0 - inner))
     };
-    let (bq_lo, bq_hi) = pw.root2(arg(alpha_lo), arg(alpha_hi));
+    let (bq_lo, bq_hi) = pw.root_pair::<D>(arg(alpha_lo), arg(alpha_hi));
     let c1 = 0.5 * ((a + b) - bq_lo * span);
     let c2 = 0.5 * ((a + b) + bq_hi * span);
     let (c1, c2) = (c1.clamp(lo, hi), c2.clamp(lo, hi));
@@ -1153,9 +1215,10 @@ fn validate<P: Problem + ?Sized>(problem: &P, s: &Settings) -> Result<(), Nsga2E
 }
 
 /// Make the offspring of one generation (selection, SBX, mutation), appended to `out`
-/// unevaluated, their buffers taken from `spare`.
+/// unevaluated, their buffers taken from `spare`. `D`: SBX's η + 1 = 2^D known at compile
+/// time (see [`Powers::pow_pair`]), 0 for any η.
 #[allow(clippy::too_many_arguments)]
-fn make_offspring<P: Problem + ?Sized>(
+fn make_offspring<P: Problem + ?Sized, const D: u32>(
     problem: &P,
     parents: &[Individual],
     s: &Settings,
@@ -1202,7 +1265,7 @@ fn make_offspring<P: Problem + ?Sized>(
                 }
             }
             for &(v, u, swap) in &draws {
-                let (a, b) = sbx_children(p1[v], p2[v], lo[v], hi[v], px, u, swap);
+                let (a, b) = sbx_children::<D>(p1[v], p2[v], lo[v], hi[v], px, u, swap);
                 c1.x[v] = a;
                 c2.x[v] = b;
             }
@@ -1422,7 +1485,12 @@ pub fn run<P: Problem + ?Sized>(
     );
     for gen in 1..=settings.generations {
         offspring.clear();
-        make_offspring(
+        // η_c = 15 (the default) by the unrolled SBX; any other η by the general one
+        let make = match powers.0.sqrt_depth {
+            Some(4) => make_offspring::<P, 4>,
+            _ => make_offspring::<P, 0>,
+        };
+        make(
             problem,
             &pop,
             settings,
@@ -1714,6 +1782,35 @@ mod tests {
                 &mut rng,
             );
             assert!((-1.0..=1.0).contains(&m));
+        }
+    }
+
+    #[test]
+    fn unrolled_sbx_equals_the_general_form_bit_for_bit() {
+        // η = 15 (η + 1 = 2⁴) by the compile-time depth against the run-time one, over
+        // parents near and far from the bounds and both branches of the spread draw
+        let pw = Powers::new(15.0);
+        let mut rng = Rng::new(21);
+        for _ in 0..20_000 {
+            let (lo, hi) = (-1.0 + rng.uniform(), 1.0 + 10.0 * rng.uniform());
+            let y1 = lo + (hi - lo) * rng.uniform();
+            let y2 = lo + (hi - lo) * rng.uniform().powi(3);
+            if !sbx_applies(y1, y2, lo, hi) {
+                continue;
+            }
+            let (u, swap) = rng.uniform_and_coin();
+            let fixed = sbx_children::<4>(y1, y2, lo, hi, &pw, u, swap);
+            let general = sbx_children::<0>(y1, y2, lo, hi, &pw, u, swap);
+            assert_eq!(
+                fixed.0.to_bits(),
+                general.0.to_bits(),
+                "{y1} {y2} {lo} {hi} {u}"
+            );
+            assert_eq!(
+                fixed.1.to_bits(),
+                general.1.to_bits(),
+                "{y1} {y2} {lo} {hi} {u}"
+            );
         }
     }
 
