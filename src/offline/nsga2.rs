@@ -215,11 +215,15 @@ fn total_order_key(v: f64) -> i64 {
 /// at the first front with no dominator. Same fronts as Deb's procedure (a test checks the
 /// rank definition directly), several times fewer dominance checks on NSGA-II populations.
 pub fn non_dominated_sort(pop: &[Individual]) -> Vec<Vec<usize>> {
-    let (mut fronts, _) = fronts_in_sort_order(pop, &[]);
-    for front in &mut fronts {
-        front.sort_unstable();
-    }
-    fronts
+    let mut ws = SortWorkspace::default();
+    ws.sort(pop, &[]);
+    (0..ws.fronts.len())
+        .map(|r| {
+            let mut front = ws.fronts.get(r).to_vec();
+            front.sort_unstable();
+            front
+        })
+        .collect()
 }
 
 /// (violation, f₁, f₂, f₃, index) as integers ordered like `total_cmp`: with up to three
@@ -231,113 +235,185 @@ fn sort_key(p: &Individual, i: usize) -> SortKey {
     (total_order_key(p.violation), f(0), f(1), f(2), i)
 }
 
-/// The members' sort keys in increasing order (ties by index), for members with at most
-/// three objectives. `prefix` may hold the sorted keys of `pop[..prefix.len()]` (survival
-/// keeps its survivors' keys for the next generation, whose pool starts with them): then
-/// only the rest are sorted and the two runs merged.
-fn sorted_keys(pop: &[Individual], prefix: &[SortKey]) -> Vec<SortKey> {
-    debug_assert!(prefix.len() <= pop.len());
-    let k0 = prefix.len();
-    let rest = &pop[k0..];
-    let mut tail: Vec<SortKey> = Vec::with_capacity(rest.len());
-    if rest.len() <= 256 && rest.iter().all(|p| p.violation == 0.0 && !p.f.is_empty()) {
-        // All feasible (violation keys equal): sorted as single words, f₁'s key with its low
-        // 8 bits replaced by the position, as in `sort_packed`; runs equal in f₁'s top 56
-        // bits then re-sorted by the full key. Same order as the tuples' sort.
-        let high = |k: i64| ((k as u64) ^ (1 << 63)) & !0xff;
-        let mut packed: Vec<u64> = rest
-            .iter()
-            .enumerate()
-            .map(|(w, p)| high(total_order_key(p.f[0])) | w as u64)
-            .collect();
-        packed.sort_unstable();
-        tail.extend(packed.iter().map(|&v| {
-            let w = (v & 0xff) as usize;
-            sort_key(&rest[w], k0 + w)
-        }));
-        let mut start = 0;
-        while start < tail.len() {
-            let h = high(tail[start].1);
-            let end = start
-                + 1
-                + tail[start + 1..]
-                    .iter()
-                    .take_while(|t| high(t.1) == h)
-                    .count();
-            if end - start > 1 {
-                tail[start..end].sort_unstable();
-            }
-            start = end;
-        }
-    } else {
-        tail.extend(rest.iter().enumerate().map(|(i, p)| sort_key(p, k0 + i)));
-        tail.sort_unstable();
-    }
-    if k0 == 0 {
-        return tail;
-    }
-    let mut keyed: Vec<SortKey> = Vec::with_capacity(pop.len());
-    let (mut a, mut b) = (0, 0);
-    while a < k0 && b < tail.len() {
-        if prefix[a] < tail[b] {
-            keyed.push(prefix[a]);
-            a += 1;
-        } else {
-            keyed.push(tail[b]);
-            b += 1;
-        }
-    }
-    keyed.extend_from_slice(&prefix[a..]);
-    keyed.extend_from_slice(&tail[b..]);
-    // Survivors with equal (violation, f) were ordered by their old indices, which need not
-    // be their new ones: then (rarely) sort again. Keys are distinct (indices are), so the
-    // sorted sequence is unique and the result is the same either way.
-    if !keyed.is_sorted() {
-        keyed.sort_unstable();
-    }
-    keyed
+/// Fronts as one list of members, front after front (one buffer instead of a vector per
+/// front).
+#[derive(Debug, Default)]
+struct Fronts {
+    members: Vec<usize>,
+    /// one past each front's last member in `members`
+    ends: Vec<usize>,
 }
 
-/// The fronts of [`non_dominated_sort`], each in the sort's (violation, f₁, f₂, …, index)
-/// order: survival reads f₁'s order (and, with two objectives, f₂'s) from it instead of
-/// sorting again. Also the order itself (pool indices). `prefix` as in [`sorted_keys`]
-/// (used only with up to three objectives).
-fn fronts_in_sort_order(pop: &[Individual], prefix: &[SortKey]) -> (Vec<Vec<usize>>, Vec<usize>) {
-    let order: Vec<usize> = if pop.iter().all(|p| p.f.len() <= 3) {
-        sorted_keys(pop, prefix).into_iter().map(|k| k.4).collect()
-    } else {
-        // f4, … compared only on ties of the first three
-        let mut keyed: Vec<SortKey> = pop
-            .iter()
-            .enumerate()
-            .map(|(i, p)| sort_key(p, i))
-            .collect();
-        keyed.sort_unstable_by(|x, y| {
-            (x.0, x.1, x.2, x.3)
-                .cmp(&(y.0, y.1, y.2, y.3))
-                .then_with(|| {
-                    let (pa, pb) = (&pop[x.4], &pop[y.4]);
-                    pa.f.iter()
-                        .zip(&pb.f)
-                        .skip(3)
-                        .map(|(a, b)| a.total_cmp(b))
-                        .find(|o| o.is_ne())
-                        .unwrap_or(Ordering::Equal)
-                })
-                .then(x.4.cmp(&y.4))
-        });
-        keyed.into_iter().map(|k| k.4).collect()
-    };
-    let mut fronts: Vec<Vec<usize>> = Vec::new();
-    let m = pop.first().map_or(0, |p| p.f.len());
-    if pop.iter().all(|p| p.feasible() && p.f.len() == m) {
+impl Fronts {
+    fn len(&self) -> usize {
+        self.ends.len()
+    }
+    fn get(&self, r: usize) -> &[usize] {
+        let start = if r == 0 { 0 } else { self.ends[r - 1] };
+        &self.members[start..self.ends[r]]
+    }
+    fn clear(&mut self) {
+        self.members.clear();
+        self.ends.clear();
+    }
+}
+
+/// The non-dominated sort's buffers, reused from one generation to the next.
+#[derive(Debug, Default)]
+struct SortWorkspace {
+    /// the offspring's keys, sorted (see [`SortWorkspace::sorted_keys`])
+    tail: Vec<SortKey>,
+    packed: Vec<u64>,
+    /// all members' keys, sorted
+    keyed: Vec<SortKey>,
+    /// pool indices in sort order
+    order: Vec<usize>,
+    /// objectives in sort order, one row per member
+    flat: Vec<f64>,
+    /// per member in sort order, its front
+    front_of: Vec<u32>,
+    /// per front, its last member so far (position in sort order)
+    lasts: Vec<usize>,
+    /// per front (the first `lasts.len()`), three objectives: the staircase
+    stairs: Vec<Vec<(f64, f64, f64)>>,
+    /// the result: fronts, each in sort order
+    fronts: Fronts,
+}
+
+impl SortWorkspace {
+    /// The members' sort keys in increasing order (ties by index) into `self.keyed`, for
+    /// members with at most three objectives. `prefix` may hold the sorted keys of
+    /// `pop[..prefix.len()]` (survival keeps its survivors' keys for the next generation,
+    /// whose pool starts with them): then only the rest are sorted and the two runs merged.
+    fn sorted_keys(&mut self, pop: &[Individual], prefix: &[SortKey]) {
+        debug_assert!(prefix.len() <= pop.len());
+        let k0 = prefix.len();
+        let rest = &pop[k0..];
+        let tail = &mut self.tail;
+        tail.clear();
+        if rest.len() <= 256 && rest.iter().all(|p| p.violation == 0.0 && !p.f.is_empty()) {
+            // All feasible (violation keys equal): sorted as single words, f₁'s key with its
+            // low 8 bits replaced by the position, as in `sort_packed`; runs equal in f₁'s
+            // top 56 bits then re-sorted by the full key. Same order as the tuples' sort.
+            let high = |k: i64| ((k as u64) ^ (1 << 63)) & !0xff;
+            let packed = &mut self.packed;
+            packed.clear();
+            packed.extend(
+                rest.iter()
+                    .enumerate()
+                    .map(|(w, p)| high(total_order_key(p.f[0])) | w as u64),
+            );
+            packed.sort_unstable();
+            tail.extend(packed.iter().map(|&v| {
+                let w = (v & 0xff) as usize;
+                sort_key(&rest[w], k0 + w)
+            }));
+            let mut start = 0;
+            while start < tail.len() {
+                let h = high(tail[start].1);
+                let end = start
+                    + 1
+                    + tail[start + 1..]
+                        .iter()
+                        .take_while(|t| high(t.1) == h)
+                        .count();
+                if end - start > 1 {
+                    tail[start..end].sort_unstable();
+                }
+                start = end;
+            }
+        } else {
+            tail.extend(rest.iter().enumerate().map(|(i, p)| sort_key(p, k0 + i)));
+            tail.sort_unstable();
+        }
+        let keyed = &mut self.keyed;
+        keyed.clear();
+        let (mut a, mut b) = (0, 0);
+        while a < k0 && b < tail.len() {
+            if prefix[a] < tail[b] {
+                keyed.push(prefix[a]);
+                a += 1;
+            } else {
+                keyed.push(tail[b]);
+                b += 1;
+            }
+        }
+        keyed.extend_from_slice(&prefix[a..]);
+        keyed.extend_from_slice(&tail[b..]);
+        // Survivors with equal (violation, f) were ordered by their old indices, which need
+        // not be their new ones: then (rarely) sort again. Keys are distinct (indices are), so
+        // the sorted sequence is unique and the result is the same either way.
+        if k0 > 0 && !keyed.is_sorted() {
+            keyed.sort_unstable();
+        }
+    }
+
+    /// The fronts of [`non_dominated_sort`] into `self.fronts`, each in the sort's
+    /// (violation, f₁, f₂, …, index) order: survival reads f₁'s order (and, with two
+    /// objectives, f₂'s) from it instead of sorting again; the order itself (pool indices)
+    /// into `self.order`. `prefix` as in [`SortWorkspace::sorted_keys`] (used only with up
+    /// to three objectives).
+    fn sort(&mut self, pop: &[Individual], prefix: &[SortKey]) {
+        self.order.clear();
+        if pop.iter().all(|p| p.f.len() <= 3) {
+            self.sorted_keys(pop, prefix);
+            self.order.extend(self.keyed.iter().map(|k| k.4));
+        } else {
+            // f4, … compared only on ties of the first three
+            let mut keyed: Vec<SortKey> = pop
+                .iter()
+                .enumerate()
+                .map(|(i, p)| sort_key(p, i))
+                .collect();
+            keyed.sort_unstable_by(|x, y| {
+                (x.0, x.1, x.2, x.3)
+                    .cmp(&(y.0, y.1, y.2, y.3))
+                    .then_with(|| {
+                        let (pa, pb) = (&pop[x.4], &pop[y.4]);
+                        pa.f.iter()
+                            .zip(&pb.f)
+                            .skip(3)
+                            .map(|(a, b)| a.total_cmp(b))
+                            .find(|o| o.is_ne())
+                            .unwrap_or(Ordering::Equal)
+                    })
+                    .then(x.4.cmp(&y.4))
+            });
+            self.order.extend(keyed.iter().map(|k| k.4));
+        }
+        self.fronts.clear();
+        let order = &self.order;
+        let m = pop.first().map_or(0, |p| p.f.len());
+        if !pop.iter().all(|p| p.feasible() && p.f.len() == m) {
+            let mut fronts: Vec<Vec<usize>> = Vec::new();
+            for &i in order {
+                let p = &pop[i];
+                let slot = fronts.iter().position(|front| {
+                    !front
+                        .iter()
+                        .rev()
+                        .any(|&j| constrained_dominates(&pop[j], p))
+                });
+                match slot {
+                    Some(k) => fronts[k].push(i),
+                    None => fronts.push(vec![i]),
+                }
+            }
+            for front in fronts {
+                self.fronts.members.extend_from_slice(&front);
+                self.fronts.ends.push(self.fronts.members.len());
+            }
+            return;
+        }
         // All feasible (the usual case): objectives copied once into one contiguous array in
         // sort order. A member q before p in that order has q.f1 ≤ p.f1, so q dominates p
         // exactly when q.f_k ≤ p.f_k for k ≥ 2 and q ≠ p.
-        let mut flat: Vec<f64> = Vec::with_capacity(order.len() * m);
-        for &i in &order {
+        let flat = &mut self.flat;
+        flat.clear();
+        for &i in order {
             flat.extend_from_slice(&pop[i].f);
         }
+        let flat = &self.flat;
         let row = |pos: usize| &flat[pos * m..(pos + 1) * m];
         let dominated_by = |q: usize, p: usize| {
             let (a, b) = (row(q), row(p));
@@ -345,12 +421,14 @@ fn fronts_in_sort_order(pop: &[Individual], prefix: &[SortKey]) -> (Vec<Vec<usiz
         };
         // Per member (in sort order) its front; per front what the queries need: the last
         // member (two objectives), the staircase (three), all members (more). The fronts
-        // themselves are built at the end with exact sizes.
-        let mut front_of: Vec<u32> = Vec::with_capacity(order.len());
-        let mut lasts: Vec<usize> = Vec::new();
+        // themselves are built at the end.
+        let front_of = &mut self.front_of;
+        front_of.clear();
+        let lasts = &mut self.lasts;
+        lasts.clear();
         let mut pos_fronts: Vec<Vec<usize>> = Vec::new();
         // per front, for three objectives: (f2, f3) steps, f2 increasing, f3 decreasing
-        let mut stairs: Vec<Vec<(f64, f64, f64)>> = Vec::new();
+        let stairs = &mut self.stairs;
         for pos in 0..order.len() {
             // The staircase search's result in the front p joins (the last one searched) is
             // where the insertion goes: one binary search per member fewer.
@@ -372,7 +450,7 @@ fn fronts_in_sort_order(pop: &[Individual], prefix: &[SortKey]) -> (Vec<Vec<usiz
                 // p's (f2, f3) point with a smaller f1 (an equal f1 is a duplicate, which does
                 // not dominate). No other member can: the staircase's f3 strictly decreases,
                 // so no earlier step has f3 ≤ p.f3.
-                stairs.iter().position(|stair| {
+                stairs[..lasts.len()].iter().position(|stair| {
                     let (f1, x, y) = (row(pos)[0], row(pos)[1], row(pos)[2]);
                     let step = steps_at_or_below(stair, x);
                     landing_step = step;
@@ -394,7 +472,11 @@ fn fronts_in_sort_order(pop: &[Individual], prefix: &[SortKey]) -> (Vec<Vec<usiz
                 landing_step = 0;
                 lasts.push(pos);
                 if m == 3 {
-                    stairs.push(Vec::new());
+                    // staircases of earlier generations' fronts are reused, emptied
+                    if stairs.len() < lasts.len() {
+                        stairs.push(Vec::new());
+                    }
+                    stairs[lasts.len() - 1].clear();
                 } else if m > 3 {
                     pos_fronts.push(Vec::new());
                 }
@@ -414,30 +496,45 @@ fn fronts_in_sort_order(pop: &[Individual], prefix: &[SortKey]) -> (Vec<Vec<usiz
                 pos_fronts[k].push(pos);
             }
         }
-        let mut sizes = vec![0usize; lasts.len()];
-        for &k in &front_of {
-            sizes[k as usize] += 1;
+        // counting sort by front, stable: each front in sort order
+        let fronts = &mut self.fronts;
+        fronts.ends.resize(lasts.len(), 0);
+        for &k in front_of.iter() {
+            fronts.ends[k as usize] += 1;
         }
-        fronts = sizes.into_iter().map(Vec::with_capacity).collect();
+        let mut start = 0;
+        for e in fronts.ends.iter_mut() {
+            let size = *e;
+            *e = start;
+            start += size;
+        }
+        fronts.members.resize(order.len(), 0);
+        // `ends` holds each front's next free slot while filling, its end afterwards
         for (pos, &k) in front_of.iter().enumerate() {
-            fronts[k as usize].push(order[pos]);
-        }
-    } else {
-        for &i in &order {
-            let p = &pop[i];
-            let slot = fronts.iter().position(|front| {
-                !front
-                    .iter()
-                    .rev()
-                    .any(|&j| constrained_dominates(&pop[j], p))
-            });
-            match slot {
-                Some(k) => fronts[k].push(i),
-                None => fronts.push(vec![i]),
-            }
+            let slot = &mut fronts.ends[k as usize];
+            fronts.members[*slot] = order[pos];
+            *slot += 1;
         }
     }
-    (fronts, order)
+}
+
+/// The sorted keys of `pop` (a fresh [`SortWorkspace::sorted_keys`]).
+#[cfg(test)]
+fn sorted_keys(pop: &[Individual], prefix: &[SortKey]) -> Vec<SortKey> {
+    let mut ws = SortWorkspace::default();
+    ws.sorted_keys(pop, prefix);
+    ws.keyed
+}
+
+/// The fronts in sort order and the order (a fresh [`SortWorkspace::sort`]).
+#[cfg(test)]
+fn fronts_in_sort_order(pop: &[Individual], prefix: &[SortKey]) -> (Vec<Vec<usize>>, Vec<usize>) {
+    let mut ws = SortWorkspace::default();
+    ws.sort(pop, prefix);
+    let fronts = (0..ws.fronts.len())
+        .map(|r| ws.fronts.get(r).to_vec())
+        .collect();
+    (fronts, ws.order)
 }
 
 /// The number of steps with f2 ≤ x (f2 strictly increasing). Short staircases (most, in
@@ -491,8 +588,31 @@ fn staircase_insert(stair: &mut Vec<(f64, f64, f64)>, mut at: usize, x: f64, y: 
 /// (f[k+1] − f[k−1]) / (f_max − f_min) between its neighbours; sum over objectives.
 /// An objective with zero range adds nothing. Returns distances in the order of `front`.
 pub fn crowding_distance(objectives: &[&[f64]], front: &[usize]) -> Vec<f64> {
-    let orders = ObjectiveOrders::sorted(objectives, front, false, false);
-    crowding_from_orders(objectives, front, &orders)
+    let mut orders = ObjectiveOrders::default();
+    orders.sort(objectives, front, false, false);
+    let (mut dist, mut sorted) = (Vec::new(), Vec::new());
+    crowding_from_orders(objectives, front, &orders, &mut dist, &mut sorted);
+    dist
+}
+
+/// Objective vectors by member index: plain slices (the public functions) or a pool's
+/// members (survival, without collecting the members' slices first).
+trait Rows {
+    fn row(&self, i: usize) -> &[f64];
+}
+
+impl Rows for [&[f64]] {
+    #[inline(always)]
+    fn row(&self, i: usize) -> &[f64] {
+        self[i]
+    }
+}
+
+impl Rows for [Individual] {
+    #[inline(always)]
+    fn row(&self, i: usize) -> &[f64] {
+        &self[i].f
+    }
 }
 
 /// Sort the positions w < 256 of `front` by objective k as single words: the value's
@@ -500,9 +620,9 @@ pub fn crowding_distance(objectives: &[&[f64]], front: &[usize]) -> Vec<f64> {
 /// instead of (key, position) pairs). Words whose top 56 key bits differ are then in the
 /// pairs' order; runs that agree there (equal values, mostly) are re-sorted by the full
 /// (key, position) pair, which gives exactly the pairs' order.
-fn sort_packed(objectives: &[&[f64]], front: &[usize], k: usize, packed: &mut Vec<u64>) {
+fn sort_packed<O: Rows + ?Sized>(objectives: &O, front: &[usize], k: usize, packed: &mut Vec<u64>) {
     debug_assert!(front.len() <= 256);
-    let key = |w: usize| total_order_key(objectives[front[w]][k]);
+    let key = |w: usize| total_order_key(objectives.row(front[w])[k]);
     packed.clear();
     packed.extend((0..front.len()).map(|w| {
         let u = (key(w) as u64) ^ (1 << 63);
@@ -530,11 +650,15 @@ fn sort_packed(objectives: &[&[f64]], front: &[usize], k: usize, packed: &mut Ve
 }
 
 /// Per objective k, the positions (in `front`) in increasing order of f_k, ties in a fixed
-/// order; flattened, objective k at `k·n..(k+1)·n`.
+/// order; flattened, objective k at `k·n..(k+1)·n`. Its buffers are reused from one sort
+/// to the next.
+#[derive(Debug, Default)]
 struct ObjectiveOrders {
     n: usize,
     m: usize,
     pos: Vec<u32>,
+    keyed: Vec<(i64, u32)>,
+    packed: Vec<u64>,
 }
 
 impl ObjectiveOrders {
@@ -542,40 +666,42 @@ impl ObjectiveOrders {
     /// `mutual_front`: its members are feasible and mutually non-dominated, so that with two
     /// objectives f₂'s order is f₁'s reversed (equal f₁ forces equal f₂ in such a front,
     /// and a larger f₁ a smaller f₂) and needs no sort either.
-    fn sorted(
-        objectives: &[&[f64]],
+    fn sort<O: Rows + ?Sized>(
+        &mut self,
+        objectives: &O,
         front: &[usize],
         first_sorted: bool,
         mutual_front: bool,
-    ) -> Self {
+    ) {
         let n = front.len();
-        let m = front.first().map_or(0, |&i| objectives[i].len());
-        let mut pos: Vec<u32> = Vec::with_capacity(n * m);
-        let mut keyed: Vec<(i64, u32)> = Vec::with_capacity(n);
-        let mut packed: Vec<u64> = Vec::new();
+        let m = front.first().map_or(0, |&i| objectives.row(i).len());
+        self.n = n;
+        self.m = m;
+        let pos = &mut self.pos;
+        pos.clear();
         for k in 0..m {
             if k == 0 && first_sorted {
                 pos.extend(0..n as u32);
             } else if k == 1 && m == 2 && first_sorted && mutual_front {
                 pos.extend((0..n as u32).rev());
             } else if n <= 256 {
-                sort_packed(objectives, front, k, &mut packed);
-                pos.extend(packed.iter().map(|&v| (v & 0xff) as u32));
+                sort_packed(objectives, front, k, &mut self.packed);
+                pos.extend(self.packed.iter().map(|&v| (v & 0xff) as u32));
             } else {
                 // Values as `total_cmp`-ordered integers: contiguous (key, position) pairs sort
                 // by plain integer order, ties by position.
+                let keyed = &mut self.keyed;
                 keyed.clear();
                 keyed.extend(
                     front
                         .iter()
                         .enumerate()
-                        .map(|(w, &i)| (total_order_key(objectives[i][k]), w as u32)),
+                        .map(|(w, &i)| (total_order_key(objectives.row(i)[k]), w as u32)),
                 );
                 keyed.sort_unstable();
                 pos.extend(keyed.iter().map(|&(_, w)| w));
             }
         }
-        ObjectiveOrders { n, m, pos }
     }
 
     fn of(&self, k: usize) -> &[u32] {
@@ -583,21 +709,26 @@ impl ObjectiveOrders {
     }
 }
 
-fn crowding_from_orders(
-    objectives: &[&[f64]],
+/// One-shot crowding distances of `front` into `dist` (in the order of `front`); `sorted`
+/// is scratch.
+fn crowding_from_orders<O: Rows + ?Sized>(
+    objectives: &O,
     front: &[usize],
     orders: &ObjectiveOrders,
-) -> Vec<f64> {
+    dist: &mut Vec<f64>,
+    sorted: &mut Vec<f64>,
+) {
     let n = front.len();
+    dist.clear();
     if n <= 2 {
-        return vec![f64::INFINITY; n];
+        dist.resize(n, f64::INFINITY);
+        return;
     }
-    let mut dist = vec![0.0; n];
-    let mut sorted: Vec<f64> = Vec::with_capacity(n);
+    dist.resize(n, 0.0);
     for k in 0..orders.m {
         let order = orders.of(k);
         sorted.clear();
-        sorted.extend(order.iter().map(|&w| objectives[front[w as usize]][k]));
+        sorted.extend(order.iter().map(|&w| objectives.row(front[w as usize])[k]));
         let (lo, hi) = (sorted[0], sorted[n - 1]);
         dist[order[0] as usize] = f64::INFINITY;
         dist[order[n - 1] as usize] = f64::INFINITY;
@@ -610,7 +741,6 @@ fn crowding_from_orders(
             dist[order[w] as usize] += (sorted[w + 1] - sorted[w - 1]) * inv;
         }
     }
-    dist
 }
 
 /// Iterative crowding-distance pruning (Kukkonen & Deb, "Improved pruning of non-dominated
@@ -627,30 +757,75 @@ pub fn prune_by_crowding(
     front: &[usize],
     keep: usize,
 ) -> (Vec<usize>, Vec<f64>) {
-    let orders = ObjectiveOrders::sorted(objectives, front, false, false);
-    prune_from_orders(objectives, front, &orders, keep)
+    let mut orders = ObjectiveOrders::default();
+    orders.sort(objectives, front, false, false);
+    let mut ws = PruneWorkspace::default();
+    prune_from_orders(objectives, front, &orders, keep, &mut ws);
+    (ws.kept, ws.kept_distance)
 }
 
-fn prune_from_orders(
-    objectives: &[&[f64]],
+/// The pruning's buffers, reused from one generation to the next; the result in `kept`
+/// and `kept_distance`.
+#[derive(Debug, Default)]
+struct PruneWorkspace {
+    values2: Vec<[f64; 2]>,
+    links2: Vec<[[u32; 2]; 2]>,
+    values3: Vec<[f64; 3]>,
+    links3: Vec<[[u32; 2]; 3]>,
+    initial: Vec<f64>,
+    sorted: Vec<f64>,
+    heap: Vec<(Reverse<i64>, u32)>,
+    removed: Vec<bool>,
+    /// kept positions in `front`, increasing
+    kept: Vec<usize>,
+    /// their crowding distances among the kept
+    kept_distance: Vec<f64>,
+}
+
+fn prune_from_orders<O: Rows + ?Sized>(
+    objectives: &O,
     front: &[usize],
     orders: &ObjectiveOrders,
     keep: usize,
-) -> (Vec<usize>, Vec<f64>) {
+    ws: &mut PruneWorkspace,
+) {
     let n = front.len();
+    ws.kept.clear();
+    ws.kept_distance.clear();
     if keep >= n {
-        return (
-            (0..n).collect(),
-            crowding_from_orders(objectives, front, orders),
+        ws.kept.extend(0..n);
+        crowding_from_orders(
+            objectives,
+            front,
+            orders,
+            &mut ws.kept_distance,
+            &mut ws.sorted,
         );
+        return;
     }
     if keep == 0 {
-        return (Vec::new(), Vec::new());
+        return;
     }
     let m = orders.m;
     match m {
-        2 => return prune_fixed::<2>(objectives, front, orders, keep),
-        3 => return prune_fixed::<3>(objectives, front, orders, keep),
+        2 => {
+            let (mut values, mut links) = (
+                std::mem::take(&mut ws.values2),
+                std::mem::take(&mut ws.links2),
+            );
+            prune_fixed::<2, O>(objectives, front, orders, keep, &mut values, &mut links, ws);
+            (ws.values2, ws.links2) = (values, links);
+            return;
+        }
+        3 => {
+            let (mut values, mut links) = (
+                std::mem::take(&mut ws.values3),
+                std::mem::take(&mut ws.links3),
+            );
+            prune_fixed::<3, O>(objectives, front, orders, keep, &mut values, &mut links, ws);
+            (ws.values3, ws.links3) = (values, links);
+            return;
+        }
         _ => {}
     }
     const NONE: u32 = u32::MAX;
@@ -663,7 +838,7 @@ fn prune_from_orders(
     for k in 0..m {
         let order = orders.of(k);
         for (w, &i) in front.iter().enumerate() {
-            value[k * n + w] = objectives[i][k];
+            value[k * n + w] = objectives.row(i)[k];
         }
         for pair in order.windows(2) {
             next[k * n + pair[0] as usize] = pair[1];
@@ -691,9 +866,9 @@ fn prune_from_orders(
         d
     };
     let mut links = (prev, next);
-    let removed = remove_most_crowded(
+    crowding_from_orders(objectives, front, orders, &mut ws.initial, &mut ws.sorted);
+    remove_most_crowded(
         &mut links,
-        crowding_from_orders(objectives, front, orders),
         keep,
         distance,
         |(prev, next), w| {
@@ -707,17 +882,19 @@ fn prune_from_orders(
                 }
             }
         },
+        ws,
     );
-    let kept: Vec<usize> = (0..n).filter(|&w| !removed[w]).collect();
-    let d = kept.iter().map(|&w| distance(&links, w)).collect();
-    (kept, d)
+    let removed = &ws.removed;
+    ws.kept.extend((0..n).filter(|&w| !removed[w]));
+    ws.kept_distance
+        .extend(ws.kept.iter().map(|&w| distance(&links, w)));
 }
 
 /// The removal loop both pruning paths share: drop the member with the smallest current
-/// crowding distance until `keep` remain, unlinking each from its neighbours; returns
-/// which positions were removed. `initial` are the one-shot crowding distances (before any
-/// removal, the same terms in the same order of summation as `distance`, hence the same
-/// bits).
+/// crowding distance until `keep` remain, unlinking each from its neighbours; marks the
+/// removed positions in `ws.removed`. `ws.initial` holds the one-shot crowding distances
+/// (before any removal, the same terms in the same order of summation as `distance`, hence
+/// the same bits).
 ///
 /// A min-heap on (distance, later position first), one entry per remaining member, kept
 /// lazily: a removal only widens its neighbours' gaps, so distances never decrease and an
@@ -726,18 +903,23 @@ fn prune_from_orders(
 /// push; entries are distinct, so the pop order is the same either way).
 fn remove_most_crowded<S>(
     links: &mut S,
-    initial: Vec<f64>,
     keep: usize,
     distance: impl Fn(&S, usize) -> f64,
     unlink: impl Fn(&mut S, usize),
-) -> Vec<bool> {
-    let n = initial.len();
-    let mut removed = vec![false; n];
-    let mut heap: std::collections::BinaryHeap<(Reverse<i64>, u32)> = initial
-        .into_iter()
-        .enumerate()
-        .map(|(w, d)| (Reverse(total_order_key(d)), w as u32))
-        .collect();
+    ws: &mut PruneWorkspace,
+) {
+    let n = ws.initial.len();
+    ws.removed.clear();
+    ws.removed.resize(n, false);
+    let mut entries = std::mem::take(&mut ws.heap);
+    entries.clear();
+    entries.extend(
+        ws.initial
+            .iter()
+            .enumerate()
+            .map(|(w, &d)| (Reverse(total_order_key(d)), w as u32)),
+    );
+    let mut heap = std::collections::BinaryHeap::from(entries);
     for _ in keep..n {
         let w = loop {
             let mut top = heap.peek_mut().expect("one entry per remaining member");
@@ -749,32 +931,38 @@ fn remove_most_crowded<S>(
             }
             *top = (Reverse(current), w);
         };
-        removed[w] = true;
+        ws.removed[w] = true;
         unlink(links, w);
     }
-    removed
+    ws.heap = heap.into_vec();
 }
 
 /// [`prune_from_orders`] for a fixed number of objectives M (two and three: the usual
 /// cases): a member's M values and M neighbour pairs stored together (one or two cache
 /// lines per distance instead of 3·M scattered reads, no index arithmetic or bounds checks
 /// per objective). The same operations in the same order, hence the same result bit for
-/// bit (test `iterative_pruning_agrees_with_its_definition` covers both paths).
-fn prune_fixed<const M: usize>(
-    objectives: &[&[f64]],
+/// bit (test `iterative_pruning_agrees_with_its_definition` covers both paths). `value` and
+/// `link` are the caller's buffers.
+fn prune_fixed<const M: usize, O: Rows + ?Sized>(
+    objectives: &O,
     front: &[usize],
     orders: &ObjectiveOrders,
     keep: usize,
-) -> (Vec<usize>, Vec<f64>) {
+    value: &mut Vec<[f64; M]>,
+    link: &mut Vec<[[u32; 2]; M]>,
+    ws: &mut PruneWorkspace,
+) {
     const NONE: u32 = u32::MAX;
     let n = front.len();
     debug_assert!(0 < keep && keep < n && orders.m == M);
-    let value: Vec<[f64; M]> = front
-        .iter()
-        .map(|&i| std::array::from_fn(|k| objectives[i][k]))
-        .collect();
+    value.clear();
+    value.extend(front.iter().map(|&i| {
+        let f = objectives.row(i);
+        std::array::from_fn(|k| f[k])
+    }));
     // per member, per objective: [previous, next] in that objective's order
-    let mut link: Vec<[[u32; 2]; M]> = vec![[[NONE; 2]; M]; n];
+    link.clear();
+    link.resize(n, [[NONE; 2]; M]);
     let mut scale = [0.0; M];
     for k in 0..M {
         let order = orders.of(k);
@@ -789,6 +977,7 @@ fn prune_fixed<const M: usize>(
             0.0
         };
     }
+    let value = &*value;
     let distance = |link: &Vec<[[u32; 2]; M]>, w: usize| -> f64 {
         let mut d = 0.0;
         for (k, &[p, q]) in link[w].iter().enumerate() {
@@ -801,9 +990,9 @@ fn prune_fixed<const M: usize>(
         }
         d
     };
-    let removed = remove_most_crowded(
-        &mut link,
-        crowding_from_orders(objectives, front, orders),
+    crowding_from_orders(objectives, front, orders, &mut ws.initial, &mut ws.sorted);
+    remove_most_crowded(
+        link,
         keep,
         distance,
         |link, w| {
@@ -817,10 +1006,12 @@ fn prune_fixed<const M: usize>(
                 }
             }
         },
+        ws,
     );
-    let kept: Vec<usize> = (0..n).filter(|&w| !removed[w]).collect();
-    let d = kept.iter().map(|&w| distance(&link, w)).collect();
-    (kept, d)
+    let removed = &ws.removed;
+    ws.kept.extend((0..n).filter(|&w| !removed[w]));
+    ws.kept_distance
+        .extend(ws.kept.iter().map(|&w| distance(link, w)));
 }
 
 /// Assign rank and crowding distance to every member of `pop`; returns the fronts.
@@ -1344,85 +1535,137 @@ impl MutationSkips {
     }
 }
 
+/// Survival's buffers, reused from one generation to the next (without them a generation
+/// made ≈ 30 allocations, most too large for the allocator's per-thread cache).
+#[derive(Debug, Default)]
+struct Workspace {
+    sort: SortWorkspace,
+    orders: ObjectiveOrders,
+    prune: PruneWorkspace,
+    keep: Vec<usize>,
+    /// (member, rank, crowding) of the kept
+    assigned: Vec<(usize, usize, f64)>,
+    /// per pool member its index among the survivors, `usize::MAX` if discarded
+    new_position: Vec<usize>,
+    /// one-shot cut: positions in the front by decreasing crowding
+    by_crowding: Vec<usize>,
+}
+
+/// A member without buffers, left in a pool slot whose member moved on.
+fn vacated() -> Individual {
+    Individual {
+        x: Vec::new(),
+        f: Vec::new(),
+        violation: 0.0,
+        rank: usize::MAX,
+        crowding: 0.0,
+    }
+}
+
 /// Keep the best `n` of `pool` by (front, crowding): whole fronts while they fit, then the
-/// first front that does not is cut by `survival`. Returns them ranked and crowded, in
-/// front order (the caller orders the final population); the others go to `spare`.
+/// first front that does not is cut by `survival`. The kept go to `out` (cleared first)
+/// ranked and crowded, in front order (the caller orders the final population); the others
+/// to `spare`; `pool` is left empty.
 ///
 /// `keys`: on entry the sorted keys of the pool's leading members when the caller has them
-/// (the previous survivors, see [`sorted_keys`]), else empty; on return the survivors' keys
-/// in sort order, indexed by their positions in the returned population (empty with more
+/// (the previous survivors, see [`SortWorkspace::sorted_keys`]), else empty; on return the
+/// survivors' keys in sort order, indexed by their positions in `out` (empty with more
 /// than three objectives).
 fn survive(
-    mut pool: Vec<Individual>,
+    pool: &mut Vec<Individual>,
     n: usize,
     survival: Survival,
     spare: &mut Vec<Individual>,
     keys: &mut Vec<SortKey>,
-) -> Vec<Individual> {
-    let (fronts, order) = fronts_in_sort_order(&pool, keys);
-    let mut keep: Vec<usize> = Vec::with_capacity(n);
-    // (member, crowding) of the kept; crowding only for the fronts that are (partly) kept
-    let mut assigned: Vec<(usize, usize, f64)> = Vec::with_capacity(n);
-    {
-        let objs: Vec<&[f64]> = pool.iter().map(|p| p.f.as_slice()).collect();
-        for (r, front) in fronts.iter().enumerate() {
-            let room = n - keep.len();
-            // A front is all feasible or all infeasible (feasible members dominate every
-            // infeasible one); a feasible front is mutually non-dominated.
-            let feasible = pool[front[0]].feasible();
-            let orders = ObjectiveOrders::sorted(&objs, front, true, feasible);
-            if front.len() <= room {
-                let d = crowding_from_orders(&objs, front, &orders);
-                for (&i, di) in front.iter().zip(d) {
-                    assigned.push((i, r, di));
-                    keep.push(i);
+    ws: &mut Workspace,
+    out: &mut Vec<Individual>,
+) {
+    ws.sort.sort(pool, keys);
+    let fronts = &ws.sort.fronts;
+    let keep = &mut ws.keep;
+    keep.clear();
+    let assigned = &mut ws.assigned;
+    assigned.clear();
+    let objs: &[Individual] = pool;
+    for r in 0..fronts.len() {
+        let front = fronts.get(r);
+        let room = n - keep.len();
+        // A front is all feasible or all infeasible (feasible members dominate every
+        // infeasible one); a feasible front is mutually non-dominated.
+        let feasible = objs[front[0]].feasible();
+        ws.orders.sort(objs, front, true, feasible);
+        let pr = &mut ws.prune;
+        if front.len() <= room {
+            crowding_from_orders(
+                objs,
+                front,
+                &ws.orders,
+                &mut pr.kept_distance,
+                &mut pr.sorted,
+            );
+            for (&i, &di) in front.iter().zip(&pr.kept_distance) {
+                assigned.push((i, r, di));
+                keep.push(i);
+            }
+        } else {
+            match survival {
+                Survival::IterativeCrowding => {
+                    prune_from_orders(objs, front, &ws.orders, room, pr);
                 }
-            } else {
-                let (pos, d) = match survival {
-                    Survival::IterativeCrowding => prune_from_orders(&objs, front, &orders, room),
-                    Survival::Crowding => {
-                        let d = crowding_from_orders(&objs, front, &orders);
-                        let mut pos: Vec<usize> = (0..front.len()).collect();
-                        pos.sort_unstable_by_key(|&w| (Reverse(total_order_key(d[w])), w));
-                        pos.truncate(room);
-                        let dk = pos.iter().map(|&w| d[w]).collect();
-                        (pos, dk)
-                    }
-                };
-                for (w, di) in pos.into_iter().zip(d) {
-                    assigned.push((front[w], r, di));
-                    keep.push(front[w]);
+                Survival::Crowding => {
+                    crowding_from_orders(objs, front, &ws.orders, &mut pr.initial, &mut pr.sorted);
+                    let d = &pr.initial;
+                    let pos = &mut ws.by_crowding;
+                    pos.clear();
+                    pos.extend(0..front.len());
+                    pos.sort_unstable_by_key(|&w| (Reverse(total_order_key(d[w])), w));
+                    pos.truncate(room);
+                    pr.kept.clear();
+                    pr.kept.extend_from_slice(pos);
+                    pr.kept_distance.clear();
+                    pr.kept_distance.extend(pos.iter().map(|&w| d[w]));
                 }
             }
-            if keep.len() == n {
-                break;
+            for (&w, &di) in pr.kept.iter().zip(&pr.kept_distance) {
+                assigned.push((front[w], r, di));
+                keep.push(front[w]);
             }
         }
+        if keep.len() == n {
+            break;
+        }
     }
-    for (i, r, d) in assigned {
+    for &(i, r, d) in assigned.iter() {
         pool[i].rank = r;
         pool[i].crowding = d;
     }
+    let new_position = &mut ws.new_position;
+    new_position.clear();
+    new_position.resize(pool.len(), usize::MAX);
+    for (j, &i) in keep.iter().enumerate() {
+        new_position[i] = j;
+    }
     keys.clear();
     if pool.iter().all(|p| p.f.len() <= 3) {
-        let mut new_position = vec![usize::MAX; pool.len()];
-        for (j, &i) in keep.iter().enumerate() {
-            new_position[i] = j;
-        }
         keys.extend(
-            order
+            ws.sort
+                .order
                 .iter()
                 .filter(|&&i| new_position[i] != usize::MAX)
                 .map(|&i| sort_key(&pool[i], new_position[i])),
         );
     }
-    let mut slots: Vec<Option<Individual>> = pool.into_iter().map(Some).collect();
-    let kept = keep
-        .into_iter()
-        .map(|i| slots[i].take().expect("each index kept once"))
-        .collect();
-    spare.extend(slots.into_iter().flatten());
-    kept
+    out.clear();
+    out.extend(
+        keep.iter()
+            .map(|&i| std::mem::replace(&mut pool[i], vacated())),
+    );
+    spare.extend(
+        pool.drain(..)
+            .zip(new_position.iter())
+            .filter(|&(_, &j)| j == usize::MAX)
+            .map(|(p, _)| p),
+    );
 }
 
 fn feasible_front(pop: &[Individual]) -> Vec<Individual> {
@@ -1463,12 +1706,19 @@ pub fn run<P: Problem + ?Sized>(
     let mut spare: Vec<Individual> = Vec::with_capacity(2 * settings.population);
     // the survivors' sort keys, carried from one survival to the next
     let mut keys: Vec<SortKey> = Vec::with_capacity(2 * settings.population);
-    let mut pop = survive(
-        initial,
+    let mut ws = Workspace::default();
+    // survivors, then (appended) the offspring: room for both from the start
+    let mut pop: Vec<Individual> = Vec::with_capacity(2 * settings.population);
+    // the next survivors
+    let mut next: Vec<Individual> = Vec::with_capacity(2 * settings.population);
+    survive(
+        &mut initial,
         settings.population,
         settings.survival,
         &mut spare,
         &mut keys,
+        &mut ws,
+        &mut pop,
     );
     let front_size = |p: &[Individual]| p.iter().filter(|i| i.rank == 0 && i.feasible()).count();
     observer(&Progress {
@@ -1504,15 +1754,17 @@ pub fn run<P: Problem + ?Sized>(
         if gen == settings.generations {
             previous_front = feasible_front(&pop).into_iter().map(|i| i.f).collect();
         }
-        let mut pool = pop;
-        pool.append(&mut offspring);
-        pop = survive(
-            pool,
+        pop.append(&mut offspring);
+        survive(
+            &mut pop,
             settings.population,
             settings.survival,
             &mut spare,
             &mut keys,
+            &mut ws,
+            &mut next,
         );
+        std::mem::swap(&mut pop, &mut next);
         observer(&Progress {
             generation: gen,
             generations: settings.generations,
@@ -1576,7 +1828,17 @@ mod tests {
                     } else {
                         Survival::Crowding
                     };
-                    pop = survive(pop, n, survival, &mut spare, &mut keys);
+                    let mut survivors = Vec::new();
+                    survive(
+                        &mut pop,
+                        n,
+                        survival,
+                        &mut spare,
+                        &mut keys,
+                        &mut Workspace::default(),
+                        &mut survivors,
+                    );
+                    pop = survivors;
                     assert_eq!(keys.len(), pop.len());
                     pop.extend((0..n).map(|_| member(&mut rng, m)));
                     let mut full: Vec<SortKey> = pop
@@ -1630,7 +1892,7 @@ mod tests {
                 .collect();
             pairs.sort_unstable();
             let mut packed = Vec::new();
-            sort_packed(&objs, &front, 0, &mut packed);
+            sort_packed(objs.as_slice(), &front, 0, &mut packed);
             let got: Vec<u32> = packed.iter().map(|&v| (v & 0xff) as u32).collect();
             let want: Vec<u32> = pairs.iter().map(|&(_, w)| w).collect();
             assert_eq!(got, want, "trial {trial}, n = {n}");
