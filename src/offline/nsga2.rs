@@ -285,8 +285,10 @@ impl SortWorkspace {
     /// members with at most three objectives. `prefix` may hold the sorted keys of
     /// `pop[..prefix.len()]` (survival keeps its survivors' keys for the next generation,
     /// whose pool starts with them): then only the rest are sorted and the two runs merged.
+    /// Keys are distinct (indices are), so the merge is the unique sorted sequence.
     fn sorted_keys(&mut self, pop: &[Individual], prefix: &[SortKey]) {
         debug_assert!(prefix.len() <= pop.len());
+        debug_assert!(prefix.is_sorted());
         let k0 = prefix.len();
         let rest = &pop[k0..];
         let tail = &mut self.tail;
@@ -340,12 +342,6 @@ impl SortWorkspace {
         }
         keyed.extend_from_slice(&prefix[a..]);
         keyed.extend_from_slice(&tail[b..]);
-        // Survivors with equal (violation, f) were ordered by their old indices, which need
-        // not be their new ones: then (rarely) sort again. Keys are distinct (indices are), so
-        // the sorted sequence is unique and the result is the same either way.
-        if k0 > 0 && !keyed.is_sorted() {
-            keyed.sort_unstable();
-        }
     }
 
     /// The fronts of [`non_dominated_sort`] into `self.fronts`, each in the sort's
@@ -1549,6 +1545,8 @@ struct Workspace {
     new_position: Vec<usize>,
     /// one-shot cut: positions in the front by decreasing crowding
     by_crowding: Vec<usize>,
+    /// how often the carried survivors' keys needed a re-sort (see [`survive`])
+    carried_key_sorts: usize,
 }
 
 /// A member without buffers, left in a pool slot whose member moved on.
@@ -1647,13 +1645,18 @@ fn survive(
     }
     keys.clear();
     if pool.iter().all(|p| p.f.len() <= 3) {
-        keys.extend(
-            ws.sort
-                .order
-                .iter()
-                .filter(|&&i| new_position[i] != usize::MAX)
-                .map(|&i| sort_key(&pool[i], new_position[i])),
-        );
+        // the sort's keys of the kept, with their new indices
+        keys.extend(ws.sort.keyed.iter().filter_map(|&(v, f1, f2, f3, i)| {
+            let j = new_position[i];
+            (j != usize::MAX).then_some((v, f1, f2, f3, j))
+        }));
+        // Survivors with equal (violation, f) are in their old indices' order, which need
+        // not be their new ones: then (rarely) sort again, so that the carried keys are
+        // sorted as the next merge needs.
+        if !keys.is_sorted() {
+            keys.sort_unstable();
+            ws.carried_key_sorts += 1;
+        }
     }
     out.clear();
     out.extend(
@@ -1816,7 +1819,8 @@ mod tests {
             };
             ind(&f, v)
         };
-        let mut merged_unsorted = 0;
+        // one workspace for every call: buffers left by other sizes and objective counts
+        let mut ws = Workspace::default();
         for m in 1..=3 {
             for trial in 0..60 {
                 let n = 4 + trial % 9;
@@ -1835,11 +1839,19 @@ mod tests {
                         survival,
                         &mut spare,
                         &mut keys,
-                        &mut Workspace::default(),
+                        &mut ws,
                         &mut survivors,
                     );
                     pop = survivors;
                     assert_eq!(keys.len(), pop.len());
+                    // the carried keys are the survivors' own, sorted
+                    let mut own: Vec<SortKey> = pop
+                        .iter()
+                        .enumerate()
+                        .map(|(i, p)| sort_key(p, i))
+                        .collect();
+                    own.sort_unstable();
+                    assert_eq!(keys, own, "m = {m}, trial {trial}");
                     pop.extend((0..n).map(|_| member(&mut rng, m)));
                     let mut full: Vec<SortKey> = pop
                         .iter()
@@ -1848,10 +1860,6 @@ mod tests {
                         .collect();
                     full.sort_unstable();
                     assert_eq!(sorted_keys(&pop, &[]), full, "m = {m}, trial {trial}");
-                    let mut naive = keys.clone();
-                    naive.extend(pop[n..].iter().enumerate().map(|(i, p)| sort_key(p, n + i)));
-                    naive.sort_by_key(|k| (k.0, k.1, k.2, k.3));
-                    merged_unsorted += usize::from(!naive.is_sorted());
                     assert_eq!(sorted_keys(&pop, &keys), full, "m = {m}, trial {trial}");
                     assert_eq!(
                         fronts_in_sort_order(&pop, &keys),
@@ -1861,7 +1869,7 @@ mod tests {
             }
         }
         // the re-sort fallback was exercised
-        assert!(merged_unsorted > 0);
+        assert!(ws.carried_key_sorts > 0);
     }
 
     #[test]
