@@ -256,6 +256,29 @@ impl Fronts {
         self.members.clear();
         self.ends.clear();
     }
+    /// The fronts from each member's front (`front_of`, by position in `order`): a stable
+    /// counting sort, each front in sort order.
+    fn fill(&mut self, front_of: &[u32], count: usize, order: &[usize]) {
+        self.ends.clear();
+        self.ends.resize(count, 0);
+        for &k in front_of {
+            self.ends[k as usize] += 1;
+        }
+        let mut start = 0;
+        for e in self.ends.iter_mut() {
+            let size = *e;
+            *e = start;
+            start += size;
+        }
+        self.members.clear();
+        self.members.resize(order.len(), 0);
+        // `ends` holds each front's next free slot while filling, its end afterwards
+        for (&k, &i) in front_of.iter().zip(order) {
+            let slot = &mut self.ends[k as usize];
+            self.members[*slot] = i;
+            *slot += 1;
+        }
+    }
 }
 
 /// The non-dominated sort's buffers, reused from one generation to the next.
@@ -274,6 +297,8 @@ struct SortWorkspace {
     front_of: Vec<u32>,
     /// per front, its last member so far (position in sort order)
     lasts: Vec<usize>,
+    /// two objectives: per front, its last member's (f1, f2)
+    last_rows: Vec<[f64; 2]>,
     /// per front (the first `lasts.len()`), three objectives: the staircase
     stairs: Vec<Vec<(f64, f64, f64)>>,
     /// the result: fronts, each in sort order
@@ -406,20 +431,50 @@ impl SortWorkspace {
         // exactly when q.f_k ≤ p.f_k for k ≥ 2 and q ≠ p.
         let flat = &mut self.flat;
         flat.clear();
-        for &i in order {
-            flat.extend_from_slice(&pop[i].f);
+        match m {
+            2 => copy_rows::<2>(flat, order, pop),
+            3 => copy_rows::<3>(flat, order, pop),
+            _ => {
+                for &i in order {
+                    flat.extend_from_slice(&pop[i].f);
+                }
+            }
         }
         let flat = &self.flat;
+        let front_of = &mut self.front_of;
+        front_of.clear();
+        if m == 2 {
+            // Two objectives: the front's last member has its smallest f2, so it alone decides
+            // whether the front holds a dominator (Jensen 2003): q (before p in the sort
+            // order, so q.f1 ≤ p.f1) dominates p iff q.f2 ≤ p.f2 and q ≠ p. The fronts' last
+            // members' rows are kept side by side. (Bisection over the fronts is valid too,
+            // but late in a run nearly every member joins the first or second front, where a
+            // linear search stops sooner.)
+            let last_rows = &mut self.last_rows;
+            last_rows.clear();
+            for row in flat.chunks_exact(2) {
+                let (p1, p2) = (row[0], row[1]);
+                let k = last_rows
+                    .iter()
+                    .position(|&[q1, q2]| q2 > p2 || (q1 == p1 && q2 == p2))
+                    .unwrap_or_else(|| {
+                        last_rows.push([p1, p2]);
+                        last_rows.len() - 1
+                    });
+                last_rows[k] = [p1, p2];
+                front_of.push(k as u32);
+            }
+            self.fronts.fill(front_of, last_rows.len(), order);
+            return;
+        }
         let row = |pos: usize| &flat[pos * m..(pos + 1) * m];
         let dominated_by = |q: usize, p: usize| {
             let (a, b) = (row(q), row(p));
             a[1..].iter().zip(&b[1..]).all(|(x, y)| x <= y) && a != b
         };
         // Per member (in sort order) its front; per front what the queries need: the last
-        // member (two objectives), the staircase (three), all members (more). The fronts
+        // member, the staircase (three objectives), all members (more). The fronts
         // themselves are built at the end.
-        let front_of = &mut self.front_of;
-        front_of.clear();
         let lasts = &mut self.lasts;
         lasts.clear();
         let mut pos_fronts: Vec<Vec<usize>> = Vec::new();
@@ -429,13 +484,7 @@ impl SortWorkspace {
             // The staircase search's result in the front p joins (the last one searched) is
             // where the insertion goes: one binary search per member fewer.
             let mut landing_step = 0;
-            let slot = if m == 2 {
-                // Two objectives: the front's last member has its smallest f2, so it alone
-                // decides whether the front holds a dominator (Jensen 2003). (Bisection over
-                // the fronts is valid too, but late in a run nearly every member joins the
-                // first or second front, where a linear search stops sooner.)
-                lasts.iter().position(|&q| !dominated_by(q, pos))
-            } else if m == 3 {
+            let slot = if m == 3 {
                 // Three objectives: every earlier q has q.f1 ≤ p.f1, so front k holds a
                 // dominator iff some member has (f2, f3) ≤ p's, i.e. iff the front's
                 // staircase (its members' minimal points in the (f2, f3) plane) has, at the
@@ -492,25 +541,17 @@ impl SortWorkspace {
                 pos_fronts[k].push(pos);
             }
         }
-        // counting sort by front, stable: each front in sort order
-        let fronts = &mut self.fronts;
-        fronts.ends.resize(lasts.len(), 0);
-        for &k in front_of.iter() {
-            fronts.ends[k as usize] += 1;
-        }
-        let mut start = 0;
-        for e in fronts.ends.iter_mut() {
-            let size = *e;
-            *e = start;
-            start += size;
-        }
-        fronts.members.resize(order.len(), 0);
-        // `ends` holds each front's next free slot while filling, its end afterwards
-        for (pos, &k) in front_of.iter().enumerate() {
-            let slot = &mut fronts.ends[k as usize];
-            fronts.members[*slot] = order[pos];
-            *slot += 1;
-        }
+        self.fronts.fill(front_of, lasts.len(), order);
+    }
+}
+
+/// `flat` = the rows f of `pop[order[..]]`, M values each, copied as fixed-size arrays (a
+/// slice copy of unknown length is a `memcpy` call per member).
+fn copy_rows<const M: usize>(flat: &mut Vec<f64>, order: &[usize], pop: &[Individual]) {
+    flat.resize(order.len() * M, 0.0);
+    for (row, &i) in flat.chunks_exact_mut(M).zip(order) {
+        let f: &[f64; M] = pop[i].f[..M].try_into().expect("M objectives");
+        row.copy_from_slice(f);
     }
 }
 
