@@ -189,7 +189,11 @@ impl<R: Real> Contact<R> {
             r: wheel.radius,
             b: wheel.width,
             rs: wheel.shearing_radius(),
-            tan_phi: soil.friction_angle.tan(),
+            tan_phi: {
+                // libm's tan is a ~20 ns call that the first evaluation's τm waits for
+                let (sin_phi, cos_phi) = super::kernels::sin_cos(soil.friction_angle);
+                sin_phi / cos_phi
+            },
             cohesion: soil.cohesion,
             inv_shear_modulus: 1.0 / soil.shear_modulus,
             sinkage_modulus: soil.sinkage_modulus,
@@ -332,20 +336,19 @@ pub fn evaluate<R: Real>(wheel: &Wheel, soil: &Soil, theta1: R, slip: R) -> Quan
     Contact::new(wheel, soil, slip).at(theta1)
 }
 
-/// Starting guess from the small-angle law W ≈ r·b·A·σm ∝ θ1^(2N+1), normal term only.
+/// Starting guess from the small-angle law W ≈ r·b·A·σm ∝ θ1^(2N+1), normal term only:
+/// θ1 = (W / (r·b·(1 − c3)/2·Ks·(r(1 − k²)/2)^N))^(1/(2N+1)), formed in logarithms.
 fn power_law_guess(wheel: &Wheel, soil: &Soil, load: f64, slip: f64) -> f64 {
+    use super::kernels::{exp, ln_rough};
     let k = max_stress_ratio(soil, slip);
-    let c3 = soil.exit_angle_coefficient;
     let n = soil.sinkage_exponent;
     let r = wheel.radius;
-    let coef = r
-        * wheel.width
-        * 0.5
-        * (1.0 - c3)
-        * soil.sinkage_modulus
-        * Real::powf(r * 0.5 * (1.0 - k * k).max(1e-3), n);
-    // a guess only: exp/ln is cheaper than powf (and than Rust's software cbrt for N = 1)
-    super::kernels::exp((load / coef).ln() / (2.0 * n + 1.0)).min(1.0)
+    let scale = r * wheel.width * 0.5 * (1.0 - soil.exit_angle_coefficient) * soil.sinkage_modulus;
+    // the first evaluation waits for this: rough logarithms of independent factors (no
+    // libm ln or powf, no division before them), one division alongside
+    let ln_coef = ln_rough(scale) + n * ln_rough(r * 0.5 * (1.0 - k * k).max(1e-3));
+    let inverse_power = 1.0 / (2.0 * n + 1.0);
+    exp((ln_rough(load) - ln_coef) * inverse_power).min(1.0)
 }
 
 impl ClosedForm {

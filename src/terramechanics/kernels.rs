@@ -139,6 +139,28 @@ pub fn exp(x: f64) -> f64 {
     two_k + two_k * exp_m1_reduced(r)
 }
 
+/// ln x to within 3e-8 absolute, for starting guesses only (a root finder's first trial
+/// point: its error only moves that point, which is then evaluated exactly). Positive
+/// normal x splits into 2^e·m with m ∈ [1/√2, √2), and ln m = 2·atanh(t),
+/// t = (m − 1)/(m + 1), |t| ≤ 0.172, by the series to t⁷ (remainder ≤ 2·t⁹/(9·(1 − t²))
+/// < 2.6e-8). Why: libm's `ln` is a call of ~20 ns on a guess that the first evaluation
+/// waits for. Zero, subnormal, negative, infinite and NaN x go to libm.
+#[inline(always)]
+pub fn ln_rough(x: f64) -> f64 {
+    if !(f64::MIN_POSITIVE..f64::INFINITY).contains(&x) {
+        return x.ln();
+    }
+    let bits = x.to_bits();
+    let mantissa = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    let high = mantissa > std::f64::consts::SQRT_2;
+    let m = if high { 0.5 * mantissa } else { mantissa };
+    let e = ((bits >> 52) as i64 - 1023 + high as i64) as f64;
+    let t = (m - 1.0) / (m + 1.0);
+    let t2 = t * t;
+    let series = 2.0 * t * ((1.0 + t2 * (1.0 / 3.0)) + (t2 * t2) * (1.0 / 5.0 + t2 * (1.0 / 7.0)));
+    e * std::f64::consts::LN_2 + series
+}
+
 /// tan(π/8) = √2 − 1; the reduction switches from 0 to π/8 at 0.3 (not at tan(π/16),
 /// where π/8 + atan(u) would lose a bit to cancellation) and from π/8 to π/4 at
 /// tan(3π/16).
@@ -287,6 +309,20 @@ mod tests {
         }
         assert!(atan2(f64::NAN, 1.0).is_nan());
         assert_eq!(atan2(f64::INFINITY, 1.0), std::f64::consts::FRAC_PI_2);
+    }
+
+    #[test]
+    fn ln_rough_within_its_bound() {
+        let mut xs: Vec<f64> = grid(-700.0, 700.0, 200_000).map(f64::exp).collect();
+        xs.extend(grid(0.5, 2.0, 200_000));
+        xs.extend([f64::MIN_POSITIVE, f64::MAX, 1.0, std::f64::consts::SQRT_2]);
+        for x in xs {
+            assert!((ln_rough(x) - x.ln()).abs() <= 3e-8, "ln_rough({x})");
+        }
+        for x in [0.0, -1.0, 1e-310, f64::INFINITY, f64::NAN] {
+            let (a, b) = (ln_rough(x), x.ln());
+            assert!(a == b || (a.is_nan() && b.is_nan()), "ln_rough({x})");
+        }
     }
 
     #[test]
