@@ -18,7 +18,9 @@
 use super::drive;
 use super::dual::Dual;
 use super::real::Real;
-use super::solve::{solve_entry_angle, solve_entry_angle_warm, Eval, WarmStart, MAX_ENTRY_ANGLE};
+use super::solve::{
+    solve_entry_angle_extrapolating, solve_entry_angle_warm, Eval, WarmStart, MAX_ENTRY_ANGLE,
+};
 use super::traction::{
     check_load, check_slip, derived_metrics, no_contact, Quantities, Sensitivity,
 };
@@ -306,6 +308,31 @@ impl<R: Real> Contact<R> {
         (k.load.value(), k)
     }
 
+    /// W and the intermediate results at θc = θ1 + `step` from their values `at` θ1 and their
+    /// θ1-derivatives from a nearby dual-number evaluation `by`, to first order; the
+    /// angles linear in θ1 are formed directly. Only for the solver's last, tiny step (see
+    /// [`solve_entry_angle_extrapolating`]).
+    #[inline]
+    fn extrapolate(
+        &self,
+        theta_c: f64,
+        step: f64,
+        at: &Core<f64>,
+        by: &Core<Dual>,
+    ) -> (f64, Core<f64>) {
+        let core = Core {
+            theta2: theta_c * self.c3,
+            theta_m: theta_c * self.ratio.value(),
+            z: at.z + by.z.eps * step,
+            a: at.a + by.a.eps * step,
+            b: at.b + by.b.eps * step,
+            sigma_m: at.sigma_m + by.sigma_m.eps * step,
+            tau_m: at.tau_m + by.tau_m.eps * step,
+            load: at.load + by.load.eps * step,
+        };
+        (core.load, core)
+    }
+
     #[inline]
     fn quantities(&self, theta1: R, k: Core<R>) -> Quantities<R> {
         let (r, b, rs) = (self.r, self.b, self.rs);
@@ -315,6 +342,20 @@ impl<R: Real> Contact<R> {
         derived_metrics(
             self.slip, k.z, theta1, k.theta2, k.theta_m, k.sigma_m, k.tau_m, k.load, torque, dp, rs,
         )
+    }
+}
+
+impl Contact<Dual> {
+    /// The root finder's derivative evaluation: W and dW/dθ1, and the intermediate results
+    /// on dual numbers (their θ1-derivatives serve [`Self::extrapolate`]).
+    #[inline]
+    fn derivative_trial(&self, theta1: f64) -> (Eval, Core<Dual>) {
+        let k = self.core(Dual::var(theta1));
+        let e = Eval {
+            load: k.load.re,
+            dload: k.load.eps,
+        };
+        (e, k)
     }
 }
 
@@ -369,10 +410,10 @@ impl ClosedForm {
     /// angle, load and log–log slope there), returning the state and the [`WarmStart`] for
     /// the next call (`None` when there is no contact, load = 0). The first trial point is
     /// a chord step and the later ones secant steps on plain evaluations (see
-    /// [`solve_entry_angle_warm`]); the result is always an evaluated point with
-    /// |W − load| within the solver tolerance, as for [`WheelSoilModel::at_load`], but not
-    /// bitwise the θ1 of `at_load_from`. With `warm = None` the state is bitwise that of
-    /// `at_load` (one derivative evaluation more gives the slope).
+    /// [`solve_entry_angle_warm`]); the result has |W − load| within the solver
+    /// tolerance, as for [`WheelSoilModel::at_load`], but not bitwise the θ1 of
+    /// `at_load_from`. With `warm = None` the state is bitwise that of `at_load` (one
+    /// derivative evaluation more gives the slope).
     pub fn at_load_warm(
         &self,
         wheel: &Wheel,
@@ -409,14 +450,9 @@ impl ClosedForm {
             slip,
             MAX_ENTRY_ANGLE,
             warm,
-            |t| {
-                let w = dual.load_at(Dual::var(t));
-                Eval {
-                    load: w.re,
-                    dload: w.eps,
-                }
-            },
+            |t| dual.derivative_trial(t),
             |t| plain.trial(t),
+            Some(|t, step, at: &Core<f64>, by: &Core<Dual>| plain.extrapolate(t, step, at, by)),
         )?;
         let q = plain.quantities(theta, core);
         q.check_finite()?;
@@ -463,18 +499,13 @@ fn solve_closed_form(
     let guess = guess.unwrap_or_else(|| power_law_guess(wheel, soil, load, slip));
     let plain = Contact::new(wheel, soil, slip);
     let dual = plain.to_dual();
-    let (theta, core) = solve_entry_angle(
+    let (theta, core) = solve_entry_angle_extrapolating(
         load,
         MAX_ENTRY_ANGLE,
         guess,
-        |t| {
-            let w = dual.load_at(Dual::var(t));
-            Eval {
-                load: w.re,
-                dload: w.eps,
-            }
-        },
+        |t| dual.derivative_trial(t),
         |t| plain.trial(t),
+        Some(|t, step, at: &Core<f64>, by: &Core<Dual>| plain.extrapolate(t, step, at, by)),
     )?;
     Ok(plain.quantities(theta, core))
 }
@@ -672,6 +703,112 @@ pub(crate) mod tests {
         }
     }
 
+    /// `st` (a load-driven result) against a fresh angle-driven evaluation `back` at its
+    /// θ1: every field within 1e-12 of its scale (load for forces, load·r for torque, the
+    /// field itself for sinkage and stresses, 1 for the ratios). The solver may take its
+    /// last step by extrapolation (solve.rs), whose remainder bound is ~1e-16 of the
+    /// scale; what remains is the evaluations' own rounding (≤ 1.5e-13 measured).
+    pub(crate) fn assert_state_near(st: &WheelSoilState, back: &WheelSoilState, r: f64) {
+        let load = back.load.abs();
+        let fields = [
+            ("load", st.load, back.load, load),
+            ("torque", st.torque, back.torque, load * r),
+            ("drawbar_pull", st.drawbar_pull, back.drawbar_pull, load),
+            ("sinkage", st.sinkage, back.sinkage, back.sinkage.abs()),
+            (
+                "max_normal_stress",
+                st.max_normal_stress,
+                back.max_normal_stress,
+                back.max_normal_stress.abs(),
+            ),
+            (
+                "max_shear_stress",
+                st.max_shear_stress,
+                back.max_shear_stress,
+                back.max_shear_stress.abs(),
+            ),
+            (
+                "tractive_efficiency",
+                st.tractive_efficiency,
+                back.tractive_efficiency,
+                1.0,
+            ),
+            (
+                "dynamic_traction_ratio",
+                st.dynamic_traction_ratio,
+                back.dynamic_traction_ratio,
+                1.0,
+            ),
+            (
+                "tractive_coefficient",
+                st.tractive_coefficient,
+                back.tractive_coefficient,
+                1.0,
+            ),
+        ];
+        for (name, a, b, scale) in fields {
+            assert!(
+                (a - b).abs() <= 1e-12 * scale,
+                "{name}: {a:e} vs fresh {b:e}"
+            );
+        }
+        assert_eq!(
+            (
+                st.entry_angle,
+                st.exit_angle,
+                st.max_stress_angle,
+                st.slip,
+                st.slip_phase
+            ),
+            (
+                back.entry_angle,
+                back.exit_angle,
+                back.max_stress_angle,
+                back.slip,
+                back.slip_phase
+            )
+        );
+    }
+
+    #[test]
+    fn extrapolated_last_step_agrees_with_a_fresh_evaluation() {
+        // warm-started solves along drifting inputs on every library soil, both models:
+        // the state equals the model evaluated at the returned θ1 to rounding, and the
+        // load matches to the solver tolerance; some results must differ bitwise from the
+        // fresh evaluation, or this test would not see the extrapolation at all
+        let wheel = Wheel::default();
+        let lib = crate::terramechanics::SoilLibrary::builtin();
+        let models: [&dyn WheelSoilModel; 2] = [&ClosedForm, &crate::terramechanics::Integral];
+        for (m, model) in models.into_iter().enumerate() {
+            let (mut extrapolated, mut total) = (0, 0);
+            for name in lib.names() {
+                let soil = lib.get(name).unwrap();
+                for &s0 in &[-0.3, 0.05, 0.2, 0.5, 0.8] {
+                    let mut guess = None;
+                    for k in 0..[200, 40][m] {
+                        let t = k as f64 * 0.01 * [1.0, 5.0][m];
+                        let (load, s) = (60.0 + 20.0 * t.sin(), s0 + 0.01 * t.cos());
+                        let st = match m {
+                            0 => ClosedForm.at_load_from(&wheel, &soil, load, s, guess),
+                            _ => model.at_load(&wheel, &soil, load, s),
+                        };
+                        let Ok(st) = st else { continue };
+                        guess = Some(st.entry_angle);
+                        let back = model
+                            .at_entry_angle(&wheel, &soil, st.entry_angle, s)
+                            .unwrap();
+                        assert!((back.load - load).abs() <= 1e-10, "{name} s {s} step {k}");
+                        assert_state_near(&st, &back, wheel.radius);
+                        total += 1;
+                        extrapolated += (st != back) as usize;
+                    }
+                }
+            }
+            assert!(total > 1000 / (1 + 4 * m), "model {m}: {total} solves");
+            assert!(extrapolated > 0, "model {m}: no result was extrapolated");
+        }
+    }
+
     #[test]
     fn load_driven_matches_load_to_1e_9_newton() {
         let wheel = Wheel::default();
@@ -688,7 +825,7 @@ pub(crate) mod tests {
                     back.load
                 );
                 assert!((st.load - load).abs() <= 1e-9);
-                assert_eq!(back.torque, st.torque);
+                assert_state_near(&st, &back, wheel.radius);
             }
         }
     }
@@ -730,12 +867,13 @@ pub(crate) mod tests {
                 .at_entry_angle(&wheel, &soil, st.entry_angle, s)
                 .unwrap();
             assert!((back.load - load).abs() <= 1e-10, "step {k}: {}", back.load);
-            assert_eq!(back, st, "step {k}: the result is an evaluated point");
+            assert_state_near(&st, &back, wheel.radius);
             let cold = ClosedForm.at_load(&wheel, &soil, load, s).unwrap();
             assert_relative_eq!(st.entry_angle, cold.entry_angle, max_relative = 1e-9);
             let next = next.unwrap();
             assert_eq!(next.entry_angle, st.entry_angle);
-            assert_eq!(next.load, st.load);
+            // W evaluated at θ1 (the state's load may be the extrapolated last step's)
+            assert!((next.load - back.load).abs() <= 1e-12 * load, "step {k}");
             warm = Some(next);
         }
         // identical inputs: the warm start is its own answer

@@ -18,7 +18,7 @@ use super::drive;
 use super::dual::Dual;
 use super::quadrature::for_each_unit_point;
 use super::real::Real;
-use super::solve::{solve_entry_angle, Eval, MAX_ENTRY_ANGLE};
+use super::solve::{solve_entry_angle_extrapolating, Eval, MAX_ENTRY_ANGLE};
 use super::traction::{derived_metrics, Quantities, Sensitivity};
 use super::{Soil, TerraError, Wheel, WheelSoilModel, WheelSoilState};
 
@@ -120,21 +120,41 @@ fn solve_integral(
 ) -> Result<Quantities<f64>, TerraError> {
     let guess = guess.unwrap_or_else(|| power_law_guess(wheel, soil, load, slip));
     let s = Dual::new(slip, 0.0);
-    let (_, q) = solve_entry_angle(
+    let (exit_ratio, stress_ratio) = (soil.exit_angle_coefficient, max_stress_ratio(soil, slip));
+    let (_, q) = solve_entry_angle_extrapolating(
         load,
         MAX_ENTRY_ANGLE,
         guess,
         |t| {
-            let w = evaluate(wheel, soil, Dual::var(t), s).load;
-            Eval {
-                load: w.re,
-                dload: w.eps,
-            }
+            let q = evaluate(wheel, soil, Dual::var(t), s);
+            let e = Eval {
+                load: q.load.re,
+                dload: q.load.eps,
+            };
+            (e, q)
         },
         |t| {
             let q = evaluate(wheel, soil, t, slip);
             (q.load, q)
         },
+        Some(|t, step, at: &Quantities<f64>, by: &Quantities<Dual>| {
+            // first order from θb with θa's derivatives (see solve_entry_angle_extrapolating),
+            // the derived metrics recomputed, the angles linear in θ1 formed directly
+            let q = derived_metrics(
+                slip,
+                at.sinkage + by.sinkage.eps * step,
+                t,
+                t * exit_ratio,
+                t * stress_ratio,
+                at.max_normal_stress + by.max_normal_stress.eps * step,
+                at.max_shear_stress + by.max_shear_stress.eps * step,
+                at.load + by.load.eps * step,
+                at.torque + by.torque.eps * step,
+                at.drawbar_pull + by.drawbar_pull.eps * step,
+                wheel.radius,
+            );
+            (q.load, q)
+        }),
     )?;
     Ok(q)
 }

@@ -84,13 +84,53 @@ fn exp_near_zero(x: f64) -> f64 {
 /// continuous in θ1 with W(0⁺) → 0. `finish(θ1)` evaluates the model once more at a
 /// candidate root and returns W and everything else the caller wants (the payload).
 /// Returns θ1 and the payload at θ1, or [`TerraError::Immobilised`] when
-/// W(theta_max) < load.
+/// W(theta_max) < load. The payload is always that of an evaluated point (see
+/// [`solve_entry_angle_extrapolating`] for the variant that may skip the last one).
 pub fn solve_entry_angle<T>(
     load: f64,
     theta_max: f64,
     guess: f64,
     mut eval: impl FnMut(f64) -> Eval,
+    finish: impl FnMut(f64) -> (f64, T),
+) -> Result<(f64, T), TerraError> {
+    solve_entry_angle_extrapolating(
+        load,
+        theta_max,
+        guess,
+        |t| (eval(t), ()),
+        finish,
+        None::<fn(f64, f64, &T, &()) -> (f64, T)>,
+    )
+}
+
+/// Safety factor on the estimate |W''| ≈ (p² + p)·W/θ² (p = d ln W/d ln θ1) in the bound
+/// of an extrapolated last step: W'' = W/θ²·(p² − p + d²ln W/d(ln θ1)²), so a factor 4
+/// covers a log–log curvature up to 3(p² + p), far beyond the models' (W is within a few
+/// per cent of a power law of θ1 over a solve's last steps).
+const CURVATURE_SAFETY: f64 = 4.0;
+
+/// [`solve_entry_angle`] that may take its last, tiny step without evaluating the model
+/// at the new point. `eval(θ1)` also returns the derivative evaluation's payload (e.g. the
+/// model's intermediate results on dual numbers). After a derivative evaluation at θa and
+/// a plain probe at its Newton point θb that misses the tolerance, the Hermite step gives
+/// θc; when the remainder bound
+///
+///   |W(θc) − W(θb) − W'(θa)·(θc − θb)| ≤ |W''|·(|θb − θa| + |θc − θb|)·|θc − θb|
+///
+/// (with |W''| ≤ [`CURVATURE_SAFETY`]·(p² + p)·W/θ²) is within a quarter of the
+/// tolerance, `extrapolate(θc, θc − θb, &payload at θb, &derivative payload at θa)` gives W and
+/// the payload at θc to first order from θb with θa's derivatives (the same bound holds
+/// for every other quantity, relative to its own scale). A solve warm-started from the
+/// previous co-simulation step (residual ~1e-4 at θa, ~1e-11 at θb) meets it by twelve
+/// orders of magnitude and saves its third evaluation. Without `extrapolate` this is
+/// [`solve_entry_angle`].
+pub fn solve_entry_angle_extrapolating<T, P>(
+    load: f64,
+    theta_max: f64,
+    guess: f64,
+    mut eval: impl FnMut(f64) -> (Eval, P),
     mut finish: impl FnMut(f64) -> (f64, T),
+    mut extrapolate: Option<impl FnMut(f64, f64, &T, &P) -> (f64, T)>,
 ) -> Result<(f64, T), TerraError> {
     let tol = load_tolerance(load);
     // bracket ends (θ, W − load); lo = 0 is W = 0 by assumption
@@ -105,7 +145,7 @@ pub fn solve_entry_angle<T>(
     let mut last_residual = f64::INFINITY;
     let inside = |x: f64, lo: f64, hi: f64| x.is_finite() && x > lo && x < hi;
     for _ in 0..MAX_EVALUATIONS {
-        let e = eval(theta);
+        let (e, derivative_payload) = eval(theta);
         let f = e.load - load;
         if !f.is_finite() {
             return Err(TerraError::NonFinite { quantity: "load" });
@@ -163,6 +203,17 @@ pub fn solve_entry_angle<T>(
                 let p1 = 2.0 * ln_ratio(w1, e.load) / ln_ratio(next, theta) - p0;
                 let t2 = next * exp_near_zero(-ln_ratio(w1, load) / p1);
                 if p1 > 0.0 && inside(t2, lo.0, hi.0) {
+                    if let Some(extrapolate) = extrapolate.as_mut() {
+                        let (step_ab, step_bc) = ((next - theta).abs(), (t2 - next).abs());
+                        let curvature = CURVATURE_SAFETY * (p0 * p0 + p0) * w1 / (next * next);
+                        if curvature * (step_ab + step_bc) * step_bc <= 0.25 * tol {
+                            let (w2, payload) =
+                                extrapolate(t2, t2 - next, &payload, &derivative_payload);
+                            if (w2 - load).abs() <= tol {
+                                return Ok((t2, payload));
+                            }
+                        }
+                    }
                     let (w2, payload) = finish(t2);
                     let f2 = w2 - load;
                     if f2.abs() <= tol {
@@ -192,7 +243,7 @@ pub fn solve_entry_angle<T>(
         if !(inside(next, lo.0, hi.0) && improving) {
             if !hi_checked {
                 // Before relying on hi, make sure it is a bracket end.
-                let e = eval(theta_max);
+                let (e, _) = eval(theta_max);
                 let f = e.load - load;
                 if !f.is_finite() {
                     return Err(TerraError::NonFinite { quantity: "load" });
@@ -287,14 +338,16 @@ const WARM_PLAIN_EVALUATIONS: usize = 4;
 /// (0, theta_max), stop halving the residual or do not converge in
 /// `WARM_PLAIN_EVALUATIONS`, the bracketed solver takes over from the best point (and one
 /// derivative evaluation at its root gives the slope), so the contract is that of
-/// [`solve_entry_angle`].
-pub fn solve_entry_angle_warm<T>(
+/// [`solve_entry_angle_extrapolating`] (`eval` returns its derivative payload and
+/// `extrapolate` may take the last step).
+pub fn solve_entry_angle_warm<T, P>(
     load: f64,
     slip: f64,
     theta_max: f64,
     warm: WarmStart,
-    mut eval: impl FnMut(f64) -> Eval,
+    mut eval: impl FnMut(f64) -> (Eval, P),
     mut finish: impl FnMut(f64) -> (f64, T),
+    extrapolate: Option<impl FnMut(f64, f64, &T, &P) -> (f64, T)>,
 ) -> Result<(f64, T, WarmStart), TerraError> {
     let tol = load_tolerance(load);
     let mut fallback_guess = warm.entry_angle;
@@ -359,8 +412,15 @@ pub fn solve_entry_angle_warm<T>(
             theta *= exp_near_zero(-ln_ratio(w, load) / slope);
         }
     }
-    let (theta, payload) = solve_entry_angle(load, theta_max, fallback_guess, &mut eval, finish)?;
-    let e = eval(theta);
+    let (theta, payload) = solve_entry_angle_extrapolating(
+        load,
+        theta_max,
+        fallback_guess,
+        &mut eval,
+        finish,
+        extrapolate,
+    )?;
+    let (e, _) = eval(theta);
     let slope = theta * e.dload / e.load;
     let slope = if slope.is_finite() && slope > 0.0 {
         slope
@@ -461,7 +521,16 @@ mod tests {
                 load: k(s) * t.powf(p),
                 dload: k(s) * p * t.powf(p - 1.0),
             };
-            solve_entry_angle_warm(load, s, MAX_ENTRY_ANGLE, warm, e, finish_of(e)).unwrap()
+            solve_entry_angle_warm(
+                load,
+                s,
+                MAX_ENTRY_ANGLE,
+                warm,
+                |t| (e(t), ()),
+                finish_of(e),
+                None::<fn(f64, f64, &f64, &()) -> (f64, f64)>,
+            )
+            .unwrap()
         };
         let start = WarmStart {
             entry_angle: 0.2,
