@@ -112,8 +112,8 @@ const CURVATURE_SAFETY: f64 = 4.0;
 /// [`solve_entry_angle`] that may take its last, tiny step without evaluating the model
 /// at the new point. `eval(θ1)` also returns the derivative evaluation's payload (e.g. the
 /// model's intermediate results on dual numbers). After a derivative evaluation at θa and
-/// a plain probe at its Newton point θb that misses the tolerance, the Hermite step gives
-/// θc; when the remainder bound
+/// a plain probe at its Newton point θb that misses the tolerance, the step
+/// θc = θb − (W(θb) − load)/W'(θa) is taken; when the remainder bound
 ///
 ///   |W(θc) − W(θb) − W'(θa)·(θc − θb)| ≤ |W''|·(|θb − θa| + |θc − θb|)·|θc − θb|
 ///
@@ -193,6 +193,24 @@ pub fn solve_entry_angle_extrapolating<T, P>(
                 hi = (next, f1);
                 hi_checked = true;
             }
+            // Missed by a little: the step to the root with θa's derivative, extrapolated
+            // instead of evaluated when the remainder bound is within the tolerance (see
+            // solve_entry_angle_extrapolating). With W'(θa) the extrapolated W at θc is the
+            // load itself, and both the step's error and the extrapolation's are that bound,
+            // so one division replaces the Hermite step's logarithms.
+            if let Some(extrapolate) = extrapolate.as_mut() {
+                let step = -f1 / e.dload;
+                let t2 = next + step;
+                let p0 = theta * e.dload / e.load;
+                let curvature = CURVATURE_SAFETY * (p0 * p0 + p0) * w1 / (next * next);
+                let bound = curvature * ((next - theta).abs() + step.abs()) * step.abs();
+                if bound <= 0.25 * tol && inside(t2, lo.0, hi.0) {
+                    let (w2, payload) = extrapolate(t2, step, &payload, &derivative_payload);
+                    if (w2 - load).abs() <= tol {
+                        return Ok((t2, payload));
+                    }
+                }
+            }
             // Missed: one more plain step with the log–log slope at the probe from Hermite
             // interpolation of (ln θ, ln W, slope) at θ and ln W at the probe,
             // p1 = 2·(secant slope) − p0, instead of another derivative evaluation. Its
@@ -203,17 +221,6 @@ pub fn solve_entry_angle_extrapolating<T, P>(
                 let p1 = 2.0 * ln_ratio(w1, e.load) / ln_ratio(next, theta) - p0;
                 let t2 = next * exp_near_zero(-ln_ratio(w1, load) / p1);
                 if p1 > 0.0 && inside(t2, lo.0, hi.0) {
-                    if let Some(extrapolate) = extrapolate.as_mut() {
-                        let (step_ab, step_bc) = ((next - theta).abs(), (t2 - next).abs());
-                        let curvature = CURVATURE_SAFETY * (p0 * p0 + p0) * w1 / (next * next);
-                        if curvature * (step_ab + step_bc) * step_bc <= 0.25 * tol {
-                            let (w2, payload) =
-                                extrapolate(t2, t2 - next, &payload, &derivative_payload);
-                            if (w2 - load).abs() <= tol {
-                                return Ok((t2, payload));
-                            }
-                        }
-                    }
                     let (w2, payload) = finish(t2);
                     let f2 = w2 - load;
                     if f2.abs() <= tol {
