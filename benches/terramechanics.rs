@@ -138,6 +138,23 @@ fn ratio_report() {
                 .unwrap(),
         );
     });
+    // the integral model on the same drift from its previous θ1 (same solver path as the
+    // closed form's warm line): the like-for-like warm ratio
+    let mut int_guess = 0.45;
+    let int_warm = ns_per_call(4_000, |k| {
+        let t = (k % 1000) as f64 * 1e-3;
+        let st = Integral
+            .at_load_from(
+                &wheel,
+                &soil,
+                black_box(LOAD + 5.0 * t * (1.0 - t)),
+                0.2 + 0.05 * t * (1.0 - t),
+                Some(int_guess),
+            )
+            .unwrap();
+        int_guess = st.entry_angle;
+        black_box(st);
+    });
     // one model evaluation each (angle-driven, no root find): the models' own cost ratio
     let cf_angle = ns_per_call(400_000, |k| {
         black_box(
@@ -159,6 +176,10 @@ fn ratio_report() {
         int / warm,
         int / warm2,
         SLIPS
+    );
+    println!(
+        "warm-started from the previous θ1, both models (same run): closed form {warm:.0} ns/call, integral {int_warm:.0} ns/call, integral/closed form = {:.0}x",
+        int_warm / warm
     );
     println!(
         "angle-driven, one evaluation (same run): closed form {cf_angle:.0} ns/call, integral {int_angle:.0} ns/call, integral/closed form = {:.0}x  [entry angle 0.45 rad]",
