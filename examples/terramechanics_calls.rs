@@ -2,7 +2,7 @@
 //! unlike wall clock): `valgrind --tool=callgrind target/release/examples/terramechanics_calls
 //! CASE N`, run for two N and divide the difference of the totals by the difference of N.
 //! Cases: cold, warm, warm-start (the richer `WarmStart` via `at_load_warm`), angle, sens,
-//! integral — the same inputs as `benches/terramechanics.rs`.
+//! integral, integral-warm — the same inputs as `benches/terramechanics.rs`.
 
 use std::hint::black_box;
 use terrafmu::terramechanics::{
@@ -53,6 +53,16 @@ fn main() {
             "sens" => ClosedForm::load_driven_with_sensitivities(&wheel, &soil, LOAD, slip)
                 .map(|(s, _, _)| s),
             "integral" => Integral.at_load(black_box(&wheel), black_box(&soil), LOAD, slip),
+            "integral-warm" => {
+                let t = (k % 1000) as f64 * 1e-3;
+                let load = LOAD + 5.0 * t * (1.0 - t);
+                let slip = 0.2 + 0.05 * t * (1.0 - t);
+                let st = Integral
+                    .at_load_from(black_box(&wheel), black_box(&soil), load, slip, Some(guess))
+                    .unwrap();
+                guess = st.entry_angle;
+                Ok(st)
+            }
             other => panic!("unknown case {other}"),
         };
         acc += st.unwrap().torque;
