@@ -191,11 +191,7 @@ impl<R: Real> Contact<R> {
             r: wheel.radius,
             b: wheel.width,
             rs: wheel.shearing_radius(),
-            tan_phi: {
-                // libm's tan is a ~20 ns call that the first evaluation's τm waits for
-                let (sin_phi, cos_phi) = super::kernels::sin_cos(soil.friction_angle);
-                sin_phi / cos_phi
-            },
+            tan_phi: soil.friction_angle.tan(),
             cohesion: soil.cohesion,
             inv_shear_modulus: 1.0 / soil.shear_modulus,
             sinkage_modulus: soil.sinkage_modulus,
