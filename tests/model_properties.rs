@@ -257,6 +257,20 @@ proptest! {
             if let Ok(st) = m.at_load(&wheel, &soil, load, slip) {
                 let miss = (st.load - load).abs();
                 prop_assert!(miss <= 1e-9f64.max(1e-6 * load), "{m}: W = {} for {load}", st.load);
+                // warm-started from it, as in a co-simulation step (the path whose last
+                // step may be extrapolated): finite, and the model evaluated afresh at the
+                // returned angle carries the new load
+                let next = load * (1.0 + 1e-4);
+                let warm = m.at_load_from(&wheel, &soil, next, slip, Some(st.entry_angle));
+                check_outcome(warm.clone())?;
+                if let Ok(w) = warm {
+                    let back = m.at_entry_angle(&wheel, &soil, w.entry_angle, slip);
+                    if let Ok(back) = back {
+                        let miss = (back.load - next).abs();
+                        prop_assert!(miss <= 1e-9f64.max(1e-6 * next),
+                            "{m} warm: W = {} for {next}", back.load);
+                    }
+                }
             }
         }
     }

@@ -326,7 +326,19 @@ impl<R: Real> Contact<R> {
             tau_m: at.tau_m + by.tau_m.eps * step,
             load: at.load + by.load.eps * step,
         };
-        (core.load, core)
+        // A NaN load makes the solver evaluate instead: when a derivative is not finite,
+        // and when braking. Driving, both terms of W (A·σm, B·τm) are ≥ 0, so W's rounding
+        // is a few ulps of W, far below the tolerance; braking, τm < 0 and W can be a small
+        // difference of large terms whose rounding (above the tolerance in corners of the
+        // parameter box) a fresh evaluation at θc would show and the extrapolation does not.
+        let finite =
+            (core.z * 0.0 + core.a * 0.0) + (core.b * 0.0 + core.sigma_m * 0.0) + core.tau_m * 0.0;
+        let load = if finite == 0.0 && self.slip.value() >= 0.0 {
+            core.load
+        } else {
+            f64::NAN
+        };
+        (load, core)
     }
 
     #[inline]

@@ -153,7 +153,15 @@ fn solve_integral(
                 at.drawbar_pull + by.drawbar_pull.eps * step,
                 wheel.radius,
             );
-            (q.load, q)
+            // a NaN load makes the solver evaluate instead: a non-finite derivative, or
+            // braking (τ < 0: W may be a small difference of large terms; see the closed
+            // form's extrapolate)
+            let load = if q.check_finite().is_ok() && slip >= 0.0 {
+                q.load
+            } else {
+                f64::NAN
+            };
+            (load, q)
         }),
     )?;
     Ok(q)

@@ -103,10 +103,11 @@ pub fn solve_entry_angle<T>(
     )
 }
 
-/// Safety factor on the estimate |W''| ≈ (p² + p)·W/θ² (p = d ln W/d ln θ1) in the bound
-/// of an extrapolated last step: W'' = W/θ²·(p² − p + d²ln W/d(ln θ1)²), so a factor 4
-/// covers a log–log curvature up to 3(p² + p), far beyond the models' (W is within a few
-/// per cent of a power law of θ1 over a solve's last steps).
+/// Safety factor on the estimate of |W''| in the bound of an extrapolated last step: the
+/// larger of (p² + p)·W/θ² (p = d ln W/d ln θ1; W'' = W/θ²·(p² − p + d²ln W/d(ln θ1)²), so
+/// a factor 4 covers a log–log curvature up to 3(p² + p)) and the curvature of the
+/// quadratic through the last derivative evaluation and the probe (W'' between θa and θb,
+/// which a factor 4 covers up to θc next to them).
 const CURVATURE_SAFETY: f64 = 4.0;
 
 /// [`solve_entry_angle`] that may take its last, tiny step without evaluating the model
@@ -117,7 +118,7 @@ const CURVATURE_SAFETY: f64 = 4.0;
 ///
 ///   |W(θc) − W(θb) − W'(θa)·(θc − θb)| ≤ |W''|·(|θb − θa| + |θc − θb|)·|θc − θb|
 ///
-/// (with |W''| ≤ [`CURVATURE_SAFETY`]·(p² + p)·W/θ²) is within a quarter of the
+/// (with |W''| estimated as at [`CURVATURE_SAFETY`]) is within a quarter of the
 /// tolerance, `extrapolate(θc, θc − θb, &payload at θb, &derivative payload at θa)` gives W and
 /// the payload at θc to first order from θb with θa's derivatives (the same bound holds
 /// for every other quantity, relative to its own scale). A solve warm-started from the
@@ -202,8 +203,15 @@ pub fn solve_entry_angle_extrapolating<T, P>(
                 let step = -f1 / e.dload;
                 let t2 = next + step;
                 let p0 = theta * e.dload / e.load;
-                let curvature = CURVATURE_SAFETY * (p0 * p0 + p0) * w1 / (next * next);
-                let bound = curvature * ((next - theta).abs() + step.abs()) * step.abs();
+                // |W''| from the power law and from the data (the quadratic through W and
+                // W' at θa and W at θb), whichever is larger: the first covers a probe that
+                // happened to land on a flat stretch, the second a W that is not near a
+                // power law (e.g. a small difference of large stress terms)
+                let gap = next - theta;
+                let observed = 2.0 * (w1 - e.load - e.dload * gap) / (gap * gap);
+                let curvature =
+                    CURVATURE_SAFETY * ((p0 * p0 + p0) * w1 / (next * next)).max(observed.abs());
+                let bound = curvature * (gap.abs() + step.abs()) * step.abs();
                 if bound <= 0.25 * tol && inside(t2, lo.0, hi.0) {
                     let (w2, payload) = extrapolate(t2, step, &payload, &derivative_payload);
                     if (w2 - load).abs() <= tol {
