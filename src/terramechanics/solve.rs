@@ -123,8 +123,10 @@ const CURVATURE_SAFETY: f64 = 4.0;
 /// the payload at θc to first order from θb with θa's derivatives (the same bound holds
 /// for every other quantity, relative to its own scale). A solve warm-started from the
 /// previous co-simulation step (residual ~1e-4 at θa, ~1e-11 at θb) meets it by twelve
-/// orders of magnitude and saves its third evaluation. Without `extrapolate` this is
-/// [`solve_entry_angle`].
+/// orders of magnitude and saves its third evaluation. A W from `extrapolate` that is not
+/// within the tolerance (e.g. NaN) refuses the extrapolation and the step is evaluated;
+/// the models refuse while braking and when a derivative is not finite. Without
+/// `extrapolate` this is [`solve_entry_angle`].
 pub fn solve_entry_angle_extrapolating<T, P>(
     load: f64,
     theta_max: f64,
