@@ -89,6 +89,13 @@ fn ns_per_call(calls: usize, mut f: impl FnMut(usize)) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Load (N) and slip of the k-th call of the warm cases: a smooth co-simulation drift,
+/// polynomials rather than `sin` so that the inputs cost next to nothing.
+fn drift(k: usize) -> (f64, f64) {
+    let t = (k % 1000) as f64 * 1e-3;
+    (LOAD + 5.0 * t * (1.0 - t), 0.2 + 0.05 * t * (1.0 - t))
+}
+
 fn ratio_report() {
     let soil = SoilLibrary::builtin().get(SOIL).unwrap();
     let wheel = Wheel::default();
@@ -102,15 +109,9 @@ fn ratio_report() {
     // co-simulation pattern: the previous step's θ1 as the guess, load and slip drifting
     let mut guess = 0.45;
     let warm = ns_per_call(400_000, |k| {
-        let t = (k % 1000) as f64 * 1e-3;
+        let (load, slip) = drift(k);
         let st = ClosedForm
-            .at_load_from(
-                &wheel,
-                &soil,
-                black_box(LOAD + 5.0 * t * (1.0 - t)),
-                0.2 + 0.05 * t * (1.0 - t),
-                Some(guess),
-            )
+            .at_load_from(&wheel, &soil, black_box(load), slip, Some(guess))
             .unwrap();
         guess = st.entry_angle;
         black_box(st);
@@ -118,15 +119,9 @@ fn ratio_report() {
     // the same drift with the richer warm start (previous θ1, load and log–log slope)
     let mut warm_start = None;
     let warm2 = ns_per_call(400_000, |k| {
-        let t = (k % 1000) as f64 * 1e-3;
+        let (load, slip) = drift(k);
         let (st, next) = ClosedForm
-            .at_load_warm(
-                &wheel,
-                &soil,
-                black_box(LOAD + 5.0 * t * (1.0 - t)),
-                0.2 + 0.05 * t * (1.0 - t),
-                warm_start,
-            )
+            .at_load_warm(&wheel, &soil, black_box(load), slip, warm_start)
             .unwrap();
         warm_start = next;
         black_box(st);
@@ -142,15 +137,9 @@ fn ratio_report() {
     // closed form's warm line): the like-for-like warm ratio
     let mut int_guess = 0.45;
     let int_warm = ns_per_call(4_000, |k| {
-        let t = (k % 1000) as f64 * 1e-3;
+        let (load, slip) = drift(k);
         let st = Integral
-            .at_load_from(
-                &wheel,
-                &soil,
-                black_box(LOAD + 5.0 * t * (1.0 - t)),
-                0.2 + 0.05 * t * (1.0 - t),
-                Some(int_guess),
-            )
+            .at_load_from(&wheel, &soil, black_box(load), slip, Some(int_guess))
             .unwrap();
         int_guess = st.entry_angle;
         black_box(st);

@@ -12,6 +12,13 @@ use terrafmu::terramechanics::{
 const LOAD: f64 = 80.0;
 const SLIPS: [f64; 8] = [0.05, 0.1, 0.15, 0.2, 0.3, 0.45, 0.6, 0.8];
 
+/// Load (N) and slip of the k-th call of the warm cases (the bench's co-simulation drift):
+/// polynomials, not `sin`, so that the inputs do not dominate the count.
+fn drift(k: usize) -> (f64, f64) {
+    let t = (k % 1000) as f64 * 1e-3;
+    (LOAD + 5.0 * t * (1.0 - t), 0.2 + 0.05 * t * (1.0 - t))
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let case = args.get(1).map(String::as_str).unwrap_or("cold");
@@ -28,11 +35,7 @@ fn main() {
                 ClosedForm.at_load(black_box(&wheel), black_box(&soil), black_box(LOAD), slip)
             }
             "warm" => {
-                // co-simulation drift per step; the inputs are precomputed-cheap polynomials
-                // (no sin) so that they do not dominate the count
-                let t = (k % 1000) as f64 * 1e-3;
-                let load = LOAD + 5.0 * t * (1.0 - t);
-                let slip = 0.2 + 0.05 * t * (1.0 - t);
+                let (load, slip) = drift(k);
                 let st = ClosedForm
                     .at_load_from(black_box(&wheel), black_box(&soil), load, slip, Some(guess))
                     .unwrap();
@@ -40,9 +43,7 @@ fn main() {
                 Ok(st)
             }
             "warm-start" => {
-                let t = (k % 1000) as f64 * 1e-3;
-                let load = LOAD + 5.0 * t * (1.0 - t);
-                let slip = 0.2 + 0.05 * t * (1.0 - t);
+                let (load, slip) = drift(k);
                 let (st, next) = ClosedForm
                     .at_load_warm(black_box(&wheel), black_box(&soil), load, slip, warm)
                     .unwrap();
@@ -54,9 +55,7 @@ fn main() {
                 .map(|(s, _, _)| s),
             "integral" => Integral.at_load(black_box(&wheel), black_box(&soil), LOAD, slip),
             "integral-warm" => {
-                let t = (k % 1000) as f64 * 1e-3;
-                let load = LOAD + 5.0 * t * (1.0 - t);
-                let slip = 0.2 + 0.05 * t * (1.0 - t);
+                let (load, slip) = drift(k);
                 let st = Integral
                     .at_load_from(black_box(&wheel), black_box(&soil), load, slip, Some(guess))
                     .unwrap();

@@ -326,19 +326,25 @@ impl<R: Real> Contact<R> {
             tau_m: at.tau_m + by.tau_m.eps * step,
             load: at.load + by.load.eps * step,
         };
-        // A NaN load makes the solver evaluate instead: when a derivative is not finite,
-        // and when braking. Driving, both terms of W (A·σm, B·τm) are ≥ 0, so W's rounding
-        // is a few ulps of W, far below the tolerance; braking, τm < 0 and W can be a small
-        // difference of large terms whose rounding (above the tolerance in corners of the
-        // parameter box) a fresh evaluation at θc would show and the extrapolation does not.
+        // a NaN load (a non-finite derivative) makes the solver evaluate instead
         let finite =
             (core.z * 0.0 + core.a * 0.0) + (core.b * 0.0 + core.sigma_m * 0.0) + core.tau_m * 0.0;
-        let load = if finite == 0.0 && self.slip.value() >= 0.0 {
-            core.load
-        } else {
-            f64::NAN
-        };
+        let load = if finite == 0.0 { core.load } else { f64::NAN };
         (load, core)
+    }
+
+    /// The solver's extrapolation of the last step ([`Self::extrapolate`]), offered only
+    /// while driving: then both terms of W (A·σm, B·τm) are ≥ 0, so W's rounding is a few
+    /// ulps of W, far below the tolerance. Braking, τm < 0 and W can be a small difference
+    /// of large terms whose rounding (above the tolerance in corners of the parameter box)
+    /// a fresh evaluation at θc would show and an extrapolation does not.
+    #[allow(clippy::type_complexity)] // an `impl Fn` return cannot take a type alias
+    fn extrapolation(
+        &self,
+    ) -> Option<impl Fn(f64, f64, &Core<f64>, &Core<Dual>) -> (f64, Core<f64>) + '_> {
+        (self.slip.value() >= 0.0).then_some(move |t, step, at: &Core<f64>, by: &Core<Dual>| {
+            self.extrapolate(t, step, at, by)
+        })
     }
 
     #[inline]
@@ -460,7 +466,7 @@ impl ClosedForm {
             warm,
             |t| dual.derivative_trial(t),
             |t| plain.trial(t),
-            Some(|t, step, at: &Core<f64>, by: &Core<Dual>| plain.extrapolate(t, step, at, by)),
+            plain.extrapolation(),
         )?;
         let q = plain.quantities(theta, core);
         q.check_finite()?;
@@ -513,7 +519,7 @@ fn solve_closed_form(
         guess,
         |t| dual.derivative_trial(t),
         |t| plain.trial(t),
-        Some(|t, step, at: &Core<f64>, by: &Core<Dual>| plain.extrapolate(t, step, at, by)),
+        plain.extrapolation(),
     )?;
     Ok(plain.quantities(theta, core))
 }

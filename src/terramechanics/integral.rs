@@ -137,26 +137,27 @@ fn solve_integral(
             let q = evaluate(wheel, soil, t, slip);
             (q.load, q)
         },
-        Some(|t, step, at: &Quantities<f64>, by: &Quantities<Dual>| {
+        // only while driving: braking, W may be a small difference of large terms (see
+        // the closed form's `Contact::extrapolation`)
+        (slip >= 0.0).then_some(|t, step, at: &Quantities<f64>, by: &Quantities<Dual>| {
             // first order from θb with θa's derivatives (see solve_entry_angle_extrapolating),
             // the derived metrics recomputed, the angles linear in θ1 formed directly
+            let lin = at.zip(by, |a, d| a + d.eps * step);
             let q = derived_metrics(
                 slip,
-                at.sinkage + by.sinkage.eps * step,
+                lin.sinkage,
                 t,
                 t * exit_ratio,
                 t * stress_ratio,
-                at.max_normal_stress + by.max_normal_stress.eps * step,
-                at.max_shear_stress + by.max_shear_stress.eps * step,
-                at.load + by.load.eps * step,
-                at.torque + by.torque.eps * step,
-                at.drawbar_pull + by.drawbar_pull.eps * step,
+                lin.max_normal_stress,
+                lin.max_shear_stress,
+                lin.load,
+                lin.torque,
+                lin.drawbar_pull,
                 wheel.radius,
             );
-            // a NaN load makes the solver evaluate instead: a non-finite derivative, or
-            // braking (τ < 0: W may be a small difference of large terms; see the closed
-            // form's extrapolate)
-            let load = if q.check_finite().is_ok() && slip >= 0.0 {
+            // a NaN load (a non-finite derivative) makes the solver evaluate instead
+            let load = if q.check_finite().is_ok() {
                 q.load
             } else {
                 f64::NAN
