@@ -1,9 +1,9 @@
 //! Crowding distance (one-shot) and iterative crowding pruning of a front.
 
-use super::sort::{non_dominated_sort, total_order_key};
+use super::sort::{non_dominated_sort, packed_positions, total_order_key, PACKED_MAX};
 use super::Individual;
 use std::cmp::Reverse;
-use std::collections::binary_heap::BinaryHeap;
+use std::collections::binary_heap::{BinaryHeap, PeekMut};
 
 /// Crowding distance of the members `front` of `objectives` (Deb et al. 2002): per
 /// objective, sort, give the extremes +∞ and every interior point the normalised gap
@@ -11,7 +11,7 @@ use std::collections::binary_heap::BinaryHeap;
 /// An objective with zero range adds nothing. Returns distances in the order of `front`.
 pub fn crowding_distance(objectives: &[&[f64]], front: &[usize]) -> Vec<f64> {
     let mut orders = ObjectiveOrders::default();
-    orders.sort(objectives, front, false);
+    orders.sort(objectives, front, false, false);
     let (mut dist, mut sorted) = (Vec::new(), Vec::new());
     crowding_from_orders(objectives, front, &orders, &mut dist, &mut sorted);
     dist
@@ -45,14 +45,24 @@ pub(super) struct ObjectiveOrders {
     m: usize,
     pos: Vec<u32>,
     keyed: Vec<(i64, u32)>,
+    words: Vec<u64>,
 }
 
 impl ObjectiveOrders {
+    /// `in_f1_order`: `front` is already in increasing f₁ (a front of the non-dominated sort
+    /// is: it comes in the sort's (violation, f₁, …) order and a front's members share one
+    /// violation), so f₁'s order is the identity and needs no sort.
     /// `mutual_front`: its members are feasible and mutually non-dominated, so that with two
     /// objectives f₂'s order is f₁'s reversed (equal f₁ forces equal f₂ in such a front,
     /// and a larger f₁ a smaller f₂). The reversal, not a sort by f₂, because it orders
     /// duplicates the other way round, which their crowding distances depend on.
-    pub(super) fn sort(&mut self, objectives: &[&[f64]], front: &[usize], mutual_front: bool) {
+    pub(super) fn sort(
+        &mut self,
+        objectives: &[&[f64]],
+        front: &[usize],
+        in_f1_order: bool,
+        mutual_front: bool,
+    ) {
         let n = front.len();
         let m = front.first().map_or(0, |&i| objectives[i].len());
         self.n = n;
@@ -60,10 +70,19 @@ impl ObjectiveOrders {
         let pos = &mut self.pos;
         pos.clear();
         for k in 0..m {
-            if k == 1 && m == 2 && mutual_front {
+            if k == 0 && in_f1_order {
+                debug_assert!(front.windows(2).all(|p| {
+                    total_order_key(objectives[p[0]][0]) <= total_order_key(objectives[p[1]][0])
+                }));
+                pos.extend(0..n as u32);
+            } else if k == 1 && m == 2 && mutual_front {
                 for w in (0..n).rev() {
                     pos.push(pos[w]);
                 }
+            } else if n <= PACKED_MAX {
+                let value = |w: usize| total_order_key(objectives[front[w]][k]);
+                let positions = packed_positions(n, value, |w| (value(w), w), &mut self.words);
+                pos.extend(positions.map(|w| w as u32));
             } else {
                 let keyed = &mut self.keyed;
                 keyed.clear();
@@ -133,7 +152,7 @@ pub fn prune_by_crowding(
     keep: usize,
 ) -> (Vec<usize>, Vec<f64>) {
     let mut orders = ObjectiveOrders::default();
-    orders.sort(objectives, front, false);
+    orders.sort(objectives, front, false, false);
     let mut ws = PruneWorkspace::default();
     prune_from_orders(objectives, front, &orders, keep, &mut ws);
     (ws.kept, ws.kept_distance)
@@ -218,7 +237,8 @@ pub(super) fn prune_from_orders(
     // Removal order: a min-heap on (distance, later position first), one entry per
     // remaining member, kept lazily: a removal only widens its neighbours' gaps, so
     // distances never decrease and an entry's key is at most its member's current distance;
-    // a top entry whose key is current is the minimum, a stale one goes back refreshed.
+    // a top entry whose key is current is the minimum, a stale one is refreshed in place
+    // (one sift-down, not a pop and a push).
     // Its first keys are the one-shot crowding distances (the same terms summed in the same
     // order as `distance`, hence the same bits).
     crowding_from_orders(objectives, front, orders, &mut ws.initial, &mut ws.sorted);
@@ -236,12 +256,14 @@ pub(super) fn prune_from_orders(
     removed.resize(n, false);
     for _ in keep..n {
         let w = loop {
-            let (Reverse(key), w) = heap.pop().expect("one entry per remaining member");
+            let mut top = heap.peek_mut().expect("one entry per remaining member");
+            let (Reverse(key), w) = *top;
             let current = total_order_key(distance(&prev, &next, w as usize));
             if current == key {
+                PeekMut::pop(top);
                 break w as usize;
             }
-            heap.push((Reverse(current), w));
+            *top = (Reverse(current), w);
         };
         removed[w] = true;
         for k in 0..m {

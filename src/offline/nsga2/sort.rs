@@ -39,6 +39,46 @@ pub(super) fn total_order_key(v: f64) -> i64 {
     b ^ ((((b >> 63) as u64) >> 1) as i64)
 }
 
+/// The largest set [`packed_positions`] sorts: a position fits in a word's low 8 bits.
+pub(super) const PACKED_MAX: usize = 256;
+
+/// The positions 0..n (n ≤ [`PACKED_MAX`]) in increasing order of `key(w)`, where `lead(w)`
+/// is `key(w)`'s first component (so where leads differ, their order is the keys') and the
+/// keys are distinct (they end in w). One word per position is sorted, the lead's top 56
+/// bits then w, instead of the key tuples: one-word compares and moves, the sorts of the
+/// pool and of the fronts' objectives in every generation (docs/offline.md, "NSGA-II: the
+/// kept optimisations"). Runs of words equal in the lead's bits (equal values, mostly) are
+/// then re-sorted by their keys, which gives exactly the keys' order.
+pub(super) fn packed_positions<'w, K: Ord>(
+    n: usize,
+    lead: impl Fn(usize) -> i64,
+    key: impl Fn(usize) -> K,
+    words: &'w mut Vec<u64>,
+) -> impl Iterator<Item = usize> + 'w {
+    assert!(n <= PACKED_MAX);
+    const LOW: u64 = 0xff;
+    // the sign bit flipped: i64 order as u64 order
+    let high = |w: usize| ((lead(w) as u64) ^ (1 << 63)) & !LOW;
+    words.clear();
+    words.extend((0..n).map(|w| high(w) | w as u64));
+    words.sort_unstable();
+    let mut start = 0;
+    while start < n {
+        let h = words[start] & !LOW;
+        let end = start
+            + 1
+            + words[start + 1..]
+                .iter()
+                .take_while(|&&v| v & !LOW == h)
+                .count();
+        if end - start > 1 {
+            words[start..end].sort_unstable_by_key(|&v| key((v & LOW) as usize));
+        }
+        start = end;
+    }
+    words.iter().map(|&v| (v & LOW) as usize)
+}
+
 /// Non-dominated sorting under constrained domination: the fronts as lists of indices, each
 /// in increasing index order.
 ///
@@ -73,6 +113,8 @@ fn sort_key(p: &Individual, i: usize) -> SortKey {
 pub(super) struct SortWorkspace {
     /// the members' keys, sorted
     keyed: Vec<SortKey>,
+    /// scratch of [`packed_positions`]
+    words: Vec<u64>,
     /// pool indices in sort order
     order: Vec<usize>,
     /// two objectives: per front, its last member's (f1, f2)
@@ -90,10 +132,30 @@ impl SortWorkspace {
     /// front, so this order is part of the result); the order itself (pool indices) into
     /// `self.order`.
     pub(super) fn sort(&mut self, pop: &[Individual]) {
+        self.order.clear();
+        let up_to_three = pop.iter().all(|p| p.f.len() <= 3);
+        let violation = pop.first().map(|p| p.violation.to_bits());
+        if pop.len() <= PACKED_MAX
+            && up_to_three
+            && pop.iter().all(|p| Some(p.violation.to_bits()) == violation)
+        {
+            // one violation (all feasible, usually): f₁ leads the keys
+            let f1 = |i: usize| sort_key(&pop[i], i).1;
+            let positions =
+                packed_positions(pop.len(), f1, |i| sort_key(&pop[i], i), &mut self.words);
+            self.order.extend(positions);
+        } else {
+            self.order_by_keys(pop, up_to_three);
+        }
+        self.place(pop);
+    }
+
+    /// `self.order` from the key tuples, for any pool.
+    fn order_by_keys(&mut self, pop: &[Individual], up_to_three: bool) {
         let keyed = &mut self.keyed;
         keyed.clear();
         keyed.extend(pop.iter().enumerate().map(|(i, p)| sort_key(p, i)));
-        if pop.iter().all(|p| p.f.len() <= 3) {
+        if up_to_three {
             keyed.sort_unstable();
         } else {
             // f4, … compared only on ties of the first three
@@ -112,8 +174,11 @@ impl SortWorkspace {
                     .then(x.4.cmp(&y.4))
             });
         }
-        self.order.clear();
         self.order.extend(keyed.iter().map(|k| k.4));
+    }
+
+    /// The fronts of the members in `self.order`.
+    fn place(&mut self, pop: &[Individual]) {
         let order = &self.order;
         let fronts = &mut self.fronts;
         fronts.clear();

@@ -81,7 +81,7 @@ pub(super) fn survive(
         // A front is all feasible or all infeasible (feasible members dominate every
         // infeasible one); a feasible front is mutually non-dominated.
         let feasible = pool[front[0]].feasible();
-        ws.orders.sort(&objs, front, feasible);
+        ws.orders.sort(&objs, front, true, feasible);
         let pr = &mut ws.prune;
         if front.len() <= room {
             crowding_from_orders(

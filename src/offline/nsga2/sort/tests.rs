@@ -133,3 +133,65 @@ fn check_ranks(pop: &[Individual]) {
         assert_eq!(rank[i], expected, "point {i}");
     }
 }
+
+#[test]
+fn packed_positions_give_the_key_order() {
+    // Values that collide in the words' top 56 lead bits (equal, or differing only in the
+    // lowest mantissa bits), signed zeros, infinities, sizes to the limit; two-part keys
+    // whose second part decides among equal leads.
+    let mut rng = Rng::new(11);
+    let value = |rng: &mut Rng| match rng.index(4) {
+        0 => (rng.uniform() * 3.0).floor(),
+        1 => f64::from_bits(1.0f64.to_bits() + rng.index(512) as u64),
+        2 => [0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY][rng.index(4)],
+        _ => rng.uniform() - 0.5,
+    };
+    let mut words = Vec::new();
+    for trial in 0..300 {
+        let n = 1 + rng.index(PACKED_MAX);
+        let rows: Vec<(f64, f64)> = (0..n).map(|_| (value(&mut rng), value(&mut rng))).collect();
+        let key = |w: usize| (total_order_key(rows[w].0), total_order_key(rows[w].1), w);
+        let mut want: Vec<usize> = (0..n).collect();
+        want.sort_by_key(|&w| key(w));
+        let got: Vec<usize> = packed_positions(n, |w| key(w).0, key, &mut words).collect();
+        assert_eq!(got, want, "trial {trial}, n = {n}");
+    }
+}
+
+#[test]
+fn the_packed_pool_order_is_the_key_order() {
+    // The pool's sort order (the fronts' order, hence the crowding's ties) from packed words
+    // equals the key tuples' order; a pool beyond the packed limit gets exact ranks too.
+    let mut rng = Rng::new(5);
+    let mut ws = SortWorkspace::default();
+    for trial in 0..60 {
+        let m = 1 + trial % 3;
+        let n = 1 + rng.index(PACKED_MAX);
+        let pop: Vec<Individual> = (0..n)
+            .map(|_| {
+                ind(
+                    &(0..m)
+                        .map(|_| coarse_value(&mut rng, 6.0))
+                        .collect::<Vec<_>>(),
+                    0.0,
+                )
+            })
+            .collect();
+        ws.sort(&pop);
+        let packed = ws.order.clone();
+        ws.order.clear();
+        ws.order_by_keys(&pop, true);
+        assert_eq!(packed, ws.order, "trial {trial}, m = {m}, n = {n}");
+    }
+    let pop: Vec<Individual> = (0..PACKED_MAX + 44)
+        .map(|_| {
+            ind(
+                &(0..3)
+                    .map(|_| coarse_value(&mut rng, 8.0))
+                    .collect::<Vec<_>>(),
+                0.0,
+            )
+        })
+        .collect();
+    check_ranks(&pop);
+}
