@@ -5,8 +5,9 @@
 //! `zdt2`, `dtlz2` (population 100, 250 generations) or `run1` (the ani2013-run1 preset on
 //! the ani2013-table5 soil, standard NSGA-II as `compare.py` runs it: `--pareto-fraction 1`
 //! over the preset's 0.55) — the cases of `benches/pymoo/compare.py`; seeds 1..=RUNS.
-//! Prints the best and mean wall time per run (a profiling aid, not a benchmark: the
-//! figures in the docs come from `compare.py`).
+//! Prints the best and mean wall time per run. The ratios of docs/offline.md ("NSGA-II: the
+//! kept optimisations") time whole processes of it (`perf stat -e task-clock`), two builds
+//! alternating; the comparison with pymoo comes from `compare.py`.
 
 use std::process::ExitCode;
 use std::time::Instant;
