@@ -1,6 +1,6 @@
 //! Generates `$OUT_DIR/model_descriptions.rs` from every `modelDescription/*.xml`: one module
 //! per FMU (named after the snake-cased modelIdentifier) holding a
-//! `crate::fmi2::ModelDescription` static and one `vr::NAME` constant per variable. The XML is
+//! `crate::fmi::ModelDescription` static and one `vr::NAME` constant per variable. The XML is
 //! the single source of truth; the Rust side cannot drift because it is derived from it.
 
 use quick_xml::events::{BytesStart, Event};
@@ -242,7 +242,7 @@ fn emit(md: &Md, out: &mut String) {
     )
     .unwrap();
     writeln!(out, "pub mod {module} {{").unwrap();
-    writeln!(out, "    use crate::fmi2::description::*;").unwrap();
+    writeln!(out, "    use crate::fmi::description::*;").unwrap();
     writeln!(out, "    /// Value references by variable name.").unwrap();
     writeln!(out, "    pub mod vr {{").unwrap();
     for v in &md.vars {

@@ -43,3 +43,22 @@ fn the_shared_library_exports_every_fmi2_cs_function() {
     // And the reader itself rejects what is not an ELF.
     assert!(elf::exported_functions(b"not an elf").is_err());
 }
+
+#[test]
+fn the_shared_library_exports_every_fmi3_function_beside_the_fmi2_ones() {
+    let exe = std::env::current_exe().unwrap();
+    let so = exe.parent().unwrap().join("libterrafmu.so");
+    let bytes = std::fs::read(&so).unwrap_or_else(|e| panic!("{}: {e}", so.display()));
+    let exported = elf::exported_functions(&bytes).unwrap();
+    assert_eq!(
+        elf::missing_fmi3_functions(&bytes).unwrap(),
+        Vec::<&str>::new()
+    );
+    let fmi3: Vec<&String> = exported.iter().filter(|e| e.starts_with("fmi3")).collect();
+    assert_eq!(fmi3.len(), elf::FMI3_FUNCTIONS.len(), "{fmi3:?}");
+    // The two standards' names are disjoint, so both sets live in one library.
+    assert_eq!(
+        exported.iter().filter(|e| e.starts_with("fmi2")).count(),
+        elf::FMI2_CS_FUNCTIONS.len()
+    );
+}

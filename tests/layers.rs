@@ -10,11 +10,23 @@ use std::path::{Path, PathBuf};
 /// Who may import whom, bottom layer first; `cli` (the command line) may use everything.
 const ALLOWED: &[(&str, &[&str])] = &[
     ("terramechanics", &[]),
-    ("fmi2", &[]),
+    ("fmi", &[]),
+    ("fmi2", &["fmi"]),
+    ("fmi3", &["fmi"]),
     ("master", &[]),
     ("control", &["terramechanics"]),
     ("vehicle", &["terramechanics"]),
-    ("fmus", &["fmi2", "terramechanics", "control", "vehicle"]),
+    (
+        "fmus",
+        &[
+            "fmi",
+            "fmi2",
+            "fmi3",
+            "terramechanics",
+            "control",
+            "vehicle",
+        ],
+    ),
     ("offline", &["terramechanics", "control"]),
     ("sim", &["terramechanics", "control", "vehicle", "master"]),
     (

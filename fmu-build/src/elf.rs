@@ -40,6 +40,86 @@ pub const FMI2_CS_FUNCTIONS: [&str; 34] = [
     "fmi2GetStringStatus",
 ];
 
+/// The FMI 3.0 functions of `fmi3FunctionTypes.h`, every one of which the binary exports
+/// (those Co-Simulation does not allow answer fmi3Error).
+pub const FMI3_FUNCTIONS: [&str; 75] = [
+    "fmi3ActivateModelPartition",
+    "fmi3CompletedIntegratorStep",
+    "fmi3DeserializeFMUState",
+    "fmi3DoStep",
+    "fmi3EnterConfigurationMode",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3EnterEventMode",
+    "fmi3EnterInitializationMode",
+    "fmi3EnterStepMode",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3ExitConfigurationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3FreeFMUState",
+    "fmi3FreeInstance",
+    "fmi3GetAdjointDerivative",
+    "fmi3GetBinary",
+    "fmi3GetBoolean",
+    "fmi3GetClock",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetContinuousStates",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetEventIndicators",
+    "fmi3GetFMUState",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt16",
+    "fmi3GetInt32",
+    "fmi3GetInt64",
+    "fmi3GetInt8",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetOutputDerivatives",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3GetString",
+    "fmi3GetUInt16",
+    "fmi3GetUInt32",
+    "fmi3GetUInt64",
+    "fmi3GetUInt8",
+    "fmi3GetVariableDependencies",
+    "fmi3GetVersion",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3Reset",
+    "fmi3SerializeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SetBinary",
+    "fmi3SetBoolean",
+    "fmi3SetClock",
+    "fmi3SetContinuousStates",
+    "fmi3SetDebugLogging",
+    "fmi3SetFMUState",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt16",
+    "fmi3SetInt32",
+    "fmi3SetInt64",
+    "fmi3SetInt8",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3SetString",
+    "fmi3SetTime",
+    "fmi3SetUInt16",
+    "fmi3SetUInt32",
+    "fmi3SetUInt64",
+    "fmi3SetUInt8",
+    "fmi3Terminate",
+    "fmi3UpdateDiscreteStates",
+];
+
 /// Little-endian reads that fail, naming the offset, past the end (shared with `pe`).
 pub fn u16_at(b: &[u8], o: usize) -> Result<u16, String> {
     b.get(o..o + 2)
@@ -115,9 +195,19 @@ pub fn missing_fmi2_functions(elf: &[u8]) -> Result<Vec<&'static str>, String> {
     Ok(missing_among(&exported_functions(elf)?))
 }
 
+/// The FMI 3.0 functions `elf` fails to export.
+pub fn missing_fmi3_functions(elf: &[u8]) -> Result<Vec<&'static str>, String> {
+    Ok(missing_of(&FMI3_FUNCTIONS, &exported_functions(elf)?))
+}
+
 /// The FMI functions that are not in `exported`.
 pub fn missing_among(exported: &[String]) -> Vec<&'static str> {
-    FMI2_CS_FUNCTIONS
+    missing_of(&FMI2_CS_FUNCTIONS, exported)
+}
+
+/// The functions of `required` that `exported` lacks.
+pub fn missing_of(required: &[&'static str], exported: &[String]) -> Vec<&'static str> {
+    required
         .iter()
         .copied()
         .filter(|f| !exported.iter().any(|h| h == f))

@@ -60,3 +60,11 @@ pub fn exported_functions(pe: &[u8]) -> Result<Vec<String>, String> {
 pub fn missing_fmi2_functions(pe: &[u8]) -> Result<Vec<&'static str>, String> {
     Ok(crate::elf::missing_among(&exported_functions(pe)?))
 }
+
+/// The FMI 3.0 functions `pe` fails to export.
+pub fn missing_fmi3_functions(pe: &[u8]) -> Result<Vec<&'static str>, String> {
+    Ok(crate::elf::missing_of(
+        &crate::elf::FMI3_FUNCTIONS,
+        &exported_functions(pe)?,
+    ))
+}

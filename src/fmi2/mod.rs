@@ -2,13 +2,9 @@
 //! `CoSimModel` and the description generated from their XML; it knows nothing of soil.
 //! See docs/fmi.md for the state machine, status choices and the serialization format.
 
-mod binary;
-pub mod description;
 pub mod exports;
 pub mod instance;
 pub mod logger;
-pub mod model;
-pub mod serial;
 pub mod state;
 pub mod testing;
 pub mod types;
@@ -17,10 +13,11 @@ pub mod uri;
 #[cfg(test)]
 mod tests;
 
-pub use description::ModelDescription;
-pub use logger::Logger;
-pub use model::{CoSimModel, FmuEntry, Outcome};
-pub use serial::{SerialError, StateReader, StateWriter};
+// The model contract and what it is made of are shared with the FMI 3 layer; they are
+// reachable under this layer's paths too.
+pub use crate::fmi::{description, model, serial};
+pub use crate::fmi::{CoSimModel, FmuEntry, Logger, ModelDescription, Outcome};
+pub use crate::fmi::{SerialError, StateReader, StateWriter};
 
 /// Exports `fmi2Instantiate` for the FMUs of a registry (`&'static [FmuEntry]`): invoked
 /// once per binary, by the crate that owns the models. Every other FMI function works on an

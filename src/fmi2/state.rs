@@ -65,6 +65,29 @@ impl MachineState {
 
 use MachineState as S;
 
+impl crate::fmi::instance::Machine for MachineState {
+    type Status = super::types::fmi2Status;
+    const INSTANTIATED: Self = S::Instantiated;
+    const INITIALIZATION_MODE: Self = S::InitializationMode;
+    const ERROR: Self = S::Error;
+    const FATAL: Self = S::Fatal;
+    fn bit(self) -> u16 {
+        MachineState::bit(self)
+    }
+    fn from_bit(bit: u16) -> Option<Self> {
+        MachineState::from_bit(bit)
+    }
+    fn name(self) -> &'static str {
+        MachineState::name(self)
+    }
+    fn restorable(self) -> bool {
+        !matches!(self, S::StartAndEnd | S::Fatal | S::StepInProgress)
+    }
+    fn serial_key(guid: &'static str) -> std::borrow::Cow<'static, str> {
+        guid.into()
+    }
+}
+
 const fn m(states: &[MachineState]) -> u16 {
     let mut mask = 0;
     let mut i = 0;
@@ -136,33 +159,25 @@ pub mod mask {
     ]);
 }
 
-use super::description::{Causality, Initial, Variability, Variable};
+use super::description::{settable_in, SetPhase, Variable};
 
 /// Whether `var` may be set in `state` (the footnotes of the standard's table):
 /// instantiated: non-constant with initial exact/approx; initializationMode: non-constant
 /// with initial exact, or an input; stepComplete: inputs and tunable parameters.
 pub fn settable(var: &Variable, state: MachineState) -> bool {
-    if var.variability == Variability::Constant {
-        return false;
-    }
-    match state {
-        S::Instantiated => {
-            matches!(var.initial, Initial::Exact | Initial::Approx)
-                || var.causality == Causality::Input
-        }
-        S::InitializationMode => var.initial == Initial::Exact || var.causality == Causality::Input,
-        S::StepComplete => {
-            var.causality == Causality::Input
-                || (var.causality == Causality::Parameter
-                    && var.variability == Variability::Tunable)
-        }
-        _ => false,
-    }
+    let phase = match state {
+        S::Instantiated => SetPhase::Instantiated,
+        S::InitializationMode => SetPhase::Initialization,
+        S::StepComplete => SetPhase::Stepping,
+        _ => SetPhase::Closed,
+    };
+    settable_in(var, phase)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fmi::description::{Causality, Initial, Variability};
 
     #[test]
     fn masks_match_the_standard_table() {

@@ -1062,7 +1062,7 @@ fn watched_probe(rec: &Recorder) -> (fmi2Component, Weak<()>) {
     let cb = callbacks(rec);
     let model = Probe::instantiate(None, &Logger::silent(&REQUIRED_CATEGORIES)).unwrap();
     let alive = Arc::downgrade(&model.token);
-    let log = Logger::new(
+    let log = super::logger::logger(
         cb.logger,
         cb.componentEnvironment,
         "watched",

@@ -80,3 +80,31 @@ pub struct fmi2CallbackFunctions {
     pub stepFinished: fmi2StepFinished,
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
+
+impl From<crate::fmi::Status> for fmi2Status {
+    fn from(s: crate::fmi::Status) -> fmi2Status {
+        use crate::fmi::Status;
+        match s {
+            Status::Ok => fmi2Status::fmi2OK,
+            Status::Warning => fmi2Status::fmi2Warning,
+            Status::Discard => fmi2Status::fmi2Discard,
+            Status::Error => fmi2Status::fmi2Error,
+            Status::Fatal => fmi2Status::fmi2Fatal,
+        }
+    }
+}
+
+/// `fmi2Pending` belongs to the asynchronous step, which this layer never starts; as a log
+/// status it would rank with the warnings.
+impl From<fmi2Status> for crate::fmi::Status {
+    fn from(s: fmi2Status) -> crate::fmi::Status {
+        use crate::fmi::Status;
+        match s {
+            fmi2Status::fmi2OK => Status::Ok,
+            fmi2Status::fmi2Warning | fmi2Status::fmi2Pending => Status::Warning,
+            fmi2Status::fmi2Discard => Status::Discard,
+            fmi2Status::fmi2Error => Status::Error,
+            fmi2Status::fmi2Fatal => Status::Fatal,
+        }
+    }
+}

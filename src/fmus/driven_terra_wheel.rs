@@ -14,10 +14,10 @@
 //! cannot take within its substep budget is discarded with the reason.
 
 use super::generated::driven_terra_wheel::{vr, DESCRIPTION as DRIVEN_TERRA_WHEEL};
-use crate::fmi2::description::{Start, VarType};
-use crate::fmi2::{
+use crate::fmi::{
     CoSimModel, Logger, ModelDescription, Outcome, SerialError, StateReader, StateWriter,
 };
+use crate::fmi2::description::{Start, VarType};
 use crate::terramechanics::soil::SOIL_FIELDS;
 use crate::terramechanics::{ModelKind, Soil, SoilLibrary, TerraError, Wheel};
 use crate::vehicle::drive::{self, DriveParams, DriveState};

@@ -2,7 +2,7 @@
 //! dispatch table `fmi2Instantiate` searches by GUID.
 //!
 //! Adding an FMU: write `modelDescription/<Id>.xml`, a file here implementing
-//! `fmi2::CoSimModel` with `DESCRIPTION = &generated::<id>::DESCRIPTION`, and one line in
+//! `fmi::CoSimModel` with `DESCRIPTION = &generated::<id>::DESCRIPTION`, and one line in
 //! `REGISTRY` (docs/architecture.md, "How to add an FMU"). The export layer learns of the
 //! registry only through the `export_fmi2!` invocation below.
 
@@ -42,7 +42,7 @@ pub mod terra_wheel;
 pub mod traction_controller;
 pub mod trivial;
 
-use crate::fmi2::FmuEntry;
+use crate::fmi::FmuEntry;
 
 /// The dispatch table: one row per FMU in this binary.
 pub static REGISTRY: &[FmuEntry] = &[
@@ -54,6 +54,7 @@ pub static REGISTRY: &[FmuEntry] = &[
 ];
 
 crate::export_fmi2!(REGISTRY);
+crate::export_fmi3!(REGISTRY);
 
 #[cfg(test)]
 mod tests {

@@ -8,7 +8,7 @@
 //! the start of the step), so a soil change is two wheel–soil FMUs per wheel in the system.
 
 use super::generated::rover::{vr, DESCRIPTION as ROVER};
-use crate::fmi2::{
+use crate::fmi::{
     CoSimModel, Logger, ModelDescription, Outcome, SerialError, StateReader, StateWriter,
 };
 use crate::vehicle::{GradeProfile, Rover, RoverInputs, RoverParams, RoverState, N_WHEELS};

@@ -23,7 +23,7 @@
 //! FMU-state copies and of the serialized state, so a restored state replays bitwise.
 
 use super::generated::terra_wheel::{vr, DESCRIPTION as TERRA_WHEEL};
-use crate::fmi2::{
+use crate::fmi::{
     CoSimModel, Logger, ModelDescription, Outcome, SerialError, StateReader, StateWriter,
 };
 use crate::terramechanics::{

@@ -13,7 +13,7 @@ use crate::control::{
     Command, ControlError, ControllerParams, ControllerState, Measurement, Phase, Setpoint,
     TractionController,
 };
-use crate::fmi2::{
+use crate::fmi::{
     CoSimModel, Logger, ModelDescription, Outcome, SerialError, StateReader, StateWriter,
 };
 use serde::{Deserialize, Serialize};

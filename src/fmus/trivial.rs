@@ -4,7 +4,7 @@
 //! and the master; `benches/fmpy/fmpy_step.py` divides TerraWheel's per-step time by it.
 
 use super::generated::trivial::{vr, DESCRIPTION as TRIVIAL};
-use crate::fmi2::{
+use crate::fmi::{
     CoSimModel, Logger, ModelDescription, Outcome, SerialError, StateReader, StateWriter,
 };
 use std::path::Path;

@@ -14,36 +14,28 @@ pub use state::*;
 pub use step::*;
 pub use values::*;
 
+use crate::fmi::calls;
+use crate::fmi::ffi::{self, c_str, panic_message, slice, slice_mut};
 use crate::fmi2::instance::Instance;
-use crate::fmi2::logger::{Logger, REQUIRED_CATEGORIES};
-use crate::fmi2::model::{FmuEntry, Outcome};
+use crate::fmi2::logger::{self, REQUIRED_CATEGORIES};
+use crate::fmi2::model::{self, FmuEntry};
 use crate::fmi2::state::{mask, MachineState};
 use crate::fmi2::types::*;
 use crate::fmi2::uri;
-use std::ffi::CStr;
 use std::os::raw::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
 use fmi2Status::*;
 
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic payload".into())
-}
-
 /// # Safety
 /// `c` is null or a pointer returned by `fmi2Instantiate` and not yet freed.
 unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
-    let inst = (c as *mut Instance).as_mut()?;
-    inst.is_valid().then_some(inst)
+    ffi::instance(c)
 }
 
-/// The common frame of every instance function: pointer check, state mask, panic guard,
-/// status escalation.
+/// The common frame of every instance function (`fmi::ffi::call_keeping`), for a body
+/// whose status always escalates.
 unsafe fn call(
     c: fmi2Component,
     func: &'static str,
@@ -53,75 +45,13 @@ unsafe fn call(
     call_keeping(c, func, allowed, |inst| (body(inst), true))
 }
 
-/// `call` for a body that also says whether its status escalates (`false`: an fmi2Error
-/// that leaves the instance in its state, see fmi2ExitInitializationMode). Illegal call
-/// sequences and panics always escalate.
 unsafe fn call_keeping(
     c: fmi2Component,
     func: &'static str,
     allowed: u16,
     body: impl FnOnce(&mut Instance) -> (fmi2Status, bool),
 ) -> fmi2Status {
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        let Some(inst) = instance(c) else {
-            return fmi2Error;
-        };
-        if !inst.state().allowed(allowed) {
-            let status = inst.fail(&format!(
-                "{func}: illegal call sequence: not allowed in state {}",
-                inst.state().name()
-            ));
-            inst.escalate(status);
-            return status;
-        }
-        let (status, escalate) = body(inst);
-        if escalate {
-            inst.escalate(status);
-        }
-        status
-    }));
-    match result {
-        Ok(status) => status,
-        Err(payload) => {
-            if let Some(inst) = instance(c) {
-                inst.log.error(&format!(
-                    "{func}: internal error (panic: {}); the instance is now in the error state",
-                    panic_message(payload.as_ref())
-                ));
-                inst.escalate(fmi2Error);
-            }
-            fmi2Error
-        }
-    }
-}
-
-/// A C array as a slice; `n == 0` accepts a null pointer.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(std::slice::from_raw_parts(p, n))
-    }
-}
-
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(std::slice::from_raw_parts_mut(p, n))
-    }
-}
-
-unsafe fn c_str<'a>(p: *const c_char) -> Option<&'a str> {
-    if p.is_null() {
-        None
-    } else {
-        CStr::from_ptr(p).to_str().ok()
-    }
+    ffi::call_keeping::<MachineState>(c, func, allowed, body)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -165,7 +95,7 @@ pub unsafe fn instantiate(
         };
         let name = c_str(instanceName);
         // Until the GUID is known, log with the layer's own categories.
-        let early = Logger::new(
+        let early = logger::logger(
             functions.logger,
             functions.componentEnvironment,
             name.unwrap_or("?"),
@@ -193,29 +123,9 @@ pub unsafe fn instantiate(
         let Some(guid) = c_str(fmuGUID) else {
             return fail("fmuGUID is NULL or not UTF-8".into());
         };
-        // A binary packaged as <modelIdentifier>.so (.dll) stands for that model only.
-        let packaged_as = super::binary::own_file_stem().and_then(|stem| {
-            registry
-                .iter()
-                .find(|e| e.description.model_identifier == stem)
-        });
-        if let Some(own) = packaged_as {
-            if own.description.guid != guid {
-                return fail(format!(
-                    "fmuGUID {guid} does not match this FMU ({} {})",
-                    own.description.model_identifier, own.description.guid
-                ));
-            }
-        }
-        let Some(entry) = registry.iter().find(|e| e.description.guid == guid) else {
-            let known: Vec<String> = registry
-                .iter()
-                .map(|e| format!("{} {}", e.description.model_identifier, e.description.guid))
-                .collect();
-            return fail(format!(
-                "unknown fmuGUID {guid}; this binary implements {}",
-                known.join(", ")
-            ));
+        let entry = match model::find_entry(registry, "fmuGUID", guid) {
+            Ok(entry) => entry,
+            Err(msg) => return fail(msg),
         };
         let resources: Option<PathBuf> = match c_str(fmuResourceLocation) {
             None if fmuResourceLocation.is_null() => None,
@@ -225,7 +135,7 @@ pub unsafe fn instantiate(
                 Err(e) => return fail(e.to_string()),
             },
         };
-        let log = Logger::new(
+        let log = logger::logger(
             functions.logger,
             functions.componentEnvironment,
             name,
@@ -245,7 +155,7 @@ pub unsafe fn instantiate(
     }))
     .unwrap_or_else(|payload| {
         if let Some(f) = functions.as_ref() {
-            Logger::new(
+            logger::logger(
                 f.logger,
                 f.componentEnvironment,
                 "?",
@@ -289,35 +199,13 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const fmi2String,
 ) -> fmi2Status {
     call(c, "fmi2SetDebugLogging", mask::SET_DEBUG_LOGGING, |inst| {
-        let on = loggingOn != fmi2False;
-        let Some(cats) = slice(categories, nCategories) else {
-            return inst.fail("fmi2SetDebugLogging: categories is NULL");
-        };
-        if cats.is_empty() {
-            inst.log.set_all(on);
-            return fmi2OK;
-        }
-        let mut names = Vec::with_capacity(cats.len());
-        for (i, &p) in cats.iter().enumerate() {
-            match c_str(p) {
-                Some(n) => names.push(n),
-                None => {
-                    return inst.fail(&format!(
-                        "fmi2SetDebugLogging: categories[{i}] is NULL or not UTF-8"
-                    ))
-                }
-            }
-        }
-        match inst.log.set_categories(on, &names) {
-            Ok(()) => fmi2OK,
-            Err(bad) => {
-                let msg = format!(
-                    "fmi2SetDebugLogging: unknown log category {bad:?}; declared: {}",
-                    inst.description.log_categories.join(", ")
-                );
-                inst.fail(&msg)
-            }
-        }
+        calls::set_debug_logging(
+            inst,
+            "fmi2SetDebugLogging",
+            loggingOn != fmi2False,
+            nCategories,
+            categories,
+        )
     })
 }
 
@@ -337,33 +225,9 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTime: fmi2Real,
 ) -> fmi2Status {
     call(c, "fmi2SetupExperiment", mask::SETUP_EXPERIMENT, |inst| {
-        if !startTime.is_finite() {
-            return inst.fail(&format!(
-                "fmi2SetupExperiment: startTime = {startTime} is not finite"
-            ));
-        }
+        let tolerance = (toleranceDefined != fmi2False).then_some(tolerance);
         let stop = (stopTimeDefined != fmi2False).then_some(stopTime);
-        if let Some(stop) = stop {
-            if !stop.is_finite() || stop < startTime {
-                return inst.fail(&format!(
-                    "fmi2SetupExperiment: stopTime = {stop} must be finite and >= startTime = {startTime}"
-                ));
-            }
-        }
-        let tol = (toleranceDefined != fmi2False).then_some(tolerance);
-        if let Some(tol) = tol {
-            if !(tol.is_finite() && tol > 0.0) {
-                return inst.fail(&format!(
-                    "fmi2SetupExperiment: tolerance = {tol} must be finite and > 0"
-                ));
-            }
-        }
-        inst.clock.start_time = startTime;
-        inst.clock.time = startTime;
-        inst.clock.last_successful_time = startTime;
-        inst.clock.stop_time = stop;
-        inst.clock.tolerance = tol;
-        fmi2OK
+        calls::setup_experiment(inst, "fmi2SetupExperiment", tolerance, startTime, stop)
     })
 }
 
@@ -389,25 +253,7 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2St
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
     const F: &str = "fmi2ExitInitializationMode";
     call_keeping(c, F, mask::EXIT_INITIALIZATION_MODE, |inst| {
-        let status = match inst.model.initialize(&inst.log) {
-            // The initial point has no "last good" values to fall back on, and fmi2Discard
-            // is not a status of this function: values the model refuses are an fmi2Error.
-            // The instance stays in initialization mode (as if the master had restored the
-            // FMU state before the call, which the standard allows after an fmi2Error), so
-            // the values can be corrected and the call repeated; fmi2Reset and
-            // fmi2FreeInstance work as after any error.
-            Outcome::Discard(m) | Outcome::Error(m) => {
-                let status = inst.fail(&format!(
-                    "{F}: {m}; the instance stays in initialization mode: correct the values and call {F} again (or fmi2Reset)"
-                ));
-                return (status, false);
-            }
-            outcome => inst.report(F, outcome, false),
-        };
-        inst.clock.dirty = false;
-        inst.clock.state = MachineState::StepComplete;
-        inst.clock.last_successful_time = inst.clock.time;
-        (status, true)
+        calls::exit_initialization_mode(inst, F, "fmi2Reset", MachineState::StepComplete)
     })
 }
 

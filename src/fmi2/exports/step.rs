@@ -3,8 +3,10 @@
 #![allow(non_snake_case)]
 
 use super::*;
+use crate::fmi::calls;
+use crate::fmi::Status;
 use crate::fmi2::description::{Start, Variable};
-use crate::fmi2::instance::{time_tolerance, Instance};
+use crate::fmi2::instance::Instance;
 use crate::fmi2::state::{mask, MachineState};
 use crate::fmi2::types::*;
 use fmi2Status::*;
@@ -20,51 +22,17 @@ pub unsafe extern "C" fn fmi2DoStep(
 ) -> fmi2Status {
     const F: &str = "fmi2DoStep";
     call(c, F, mask::DO_STEP, |inst| {
-        let (t, h) = (currentCommunicationPoint, communicationStepSize);
-        if !t.is_finite() {
-            return inst.fail(&format!(
-                "{F}: currentCommunicationPoint = {t} is not finite"
-            ));
+        let status = calls::do_step(
+            inst,
+            F,
+            "fmi2SetupExperiment",
+            currentCommunicationPoint,
+            communicationStepSize,
+        );
+        if status == Status::Discard {
+            inst.clock.state = MachineState::StepFailed;
         }
-        if !(h.is_finite() && h > 0.0) {
-            return inst.fail(&format!(
-                "{F}: communicationStepSize = {h} must be finite and > 0"
-            ));
-        }
-        if !(t + h).is_finite() {
-            return inst.fail(&format!(
-                "{F}: the step from {t} by {h} ends at a time that is not finite"
-            ));
-        }
-        let now = inst.clock.time;
-        let tol = time_tolerance(now);
-        if (t - now).abs() > tol {
-            return inst.fail(&format!(
-                "{F}: currentCommunicationPoint = {t} does not match the instance time {now} (tolerance {tol:e} s)"
-            ));
-        }
-        if let Some(stop) = inst.clock.stop_time {
-            if t + h > stop + time_tolerance(stop) {
-                return inst.fail(&format!(
-                    "{F}: step to {} would pass the stop time {stop} set in fmi2SetupExperiment",
-                    t + h
-                ));
-            }
-        }
-        let outcome = inst.model.do_step(t, h, &inst.log);
-        let status = inst.report(F, outcome, true);
-        match status {
-            fmi2OK | fmi2Warning => {
-                inst.clock.time = t + h;
-                inst.clock.last_successful_time = t + h;
-            }
-            fmi2Discard => {
-                inst.clock.state = MachineState::StepFailed;
-                inst.clock.last_successful_time = t;
-            }
-            _ => {}
-        }
-        status
+        status.into()
     })
 }
 

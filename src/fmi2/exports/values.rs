@@ -3,12 +3,23 @@
 #![allow(non_snake_case)]
 
 use super::*;
-use crate::fmi2::description::{Causality, VarType, Variable};
-use crate::fmi2::instance::{Instance, Refresh};
-use crate::fmi2::state::{mask, settable};
+use crate::fmi::values::{self, model_set, Access};
+use crate::fmi2::description::{VarType, Variable};
+use crate::fmi2::instance::Instance;
+use crate::fmi2::state::{mask, settable, MachineState};
 use crate::fmi2::types::*;
-use fmi2Status::*;
 use std::ffi::CString;
+
+/// FMI 2 accesses Enumerations as Integers.
+const fn access(ty: VarType) -> Access<MachineState> {
+    Access {
+        ty,
+        exact: false,
+        get_mask: mask::GET_VALUES,
+        set_mask: mask::SET_VALUES,
+        settable,
+    }
+}
 
 unsafe fn get_values<T>(
     c: fmi2Component,
@@ -19,79 +30,7 @@ unsafe fn get_values<T>(
     value: *mut T,
     get: impl Fn(&mut Instance, u32) -> Option<T>,
 ) -> fmi2Status {
-    call(c, func, mask::GET_VALUES, |inst| {
-        let (Some(vrs), Some(out)) = (slice(vr, nvr), slice_mut(value, nvr)) else {
-            return inst.fail(&format!("{func}: vr or value is NULL with nvr = {nvr}"));
-        };
-        let mut computed = false;
-        for &r in vrs {
-            match inst.variable(func, r, ty) {
-                Ok(v) => {
-                    computed |= !matches!(v.causality, Causality::Parameter | Causality::Input)
-                }
-                Err(s) => return s,
-            }
-        }
-        // Parameters and inputs read back what was set; only computed variables need the
-        // model evaluated (in initialization mode).
-        let refreshed = if computed {
-            match inst.refresh(func) {
-                Refresh::Current(s) => s,
-                Refresh::Stale => fmi2Warning,
-            }
-        } else {
-            fmi2OK
-        };
-        for (i, &r) in vrs.iter().enumerate() {
-            match get(inst, r) {
-                Some(v) => out[i] = v,
-                None => {
-                    let msg = format!(
-                        "{func}: the model does not provide value reference {r} declared in its modelDescription"
-                    );
-                    return inst.fail(&msg);
-                }
-            }
-        }
-        refreshed
-    })
-}
-
-/// Layer-side checks shared by every fmi2Set*: existence, settable in this state.
-fn check_settable(
-    inst: &Instance,
-    func: &str,
-    r: u32,
-    ty: VarType,
-) -> Result<&'static Variable, fmi2Status> {
-    let var = inst.variable(func, r, ty)?;
-    if !settable(var, inst.state()) {
-        return Err(inst.fail(&format!(
-            "{func}: variable {} (vr {r}, causality {:?}, variability {:?}) cannot be set in state {}",
-            var.name,
-            var.causality,
-            var.variability,
-            inst.state().name()
-        )));
-    }
-    Ok(var)
-}
-
-fn check_range(inst: &Instance, func: &str, var: &Variable, v: f64) -> Result<(), fmi2Status> {
-    // Inputs out of range are the model's business (it discards the step and says why);
-    // parameters out of their declared range are illegal values.
-    if var.causality != Causality::Parameter {
-        return Ok(());
-    }
-    let lo = var.min.unwrap_or(f64::NEG_INFINITY);
-    let hi = var.max.unwrap_or(f64::INFINITY);
-    if v < lo || v > hi {
-        return Err(inst.fail(&format!(
-            "{func}: {} = {v} is outside its declared range [{lo}, {hi}]",
-            var.name
-        )));
-    }
-    Ok(())
+    values::get(c, func, &access(ty), vr, nvr, value, get)
 }
 
 unsafe fn set_values<T: Copy>(
@@ -103,36 +42,7 @@ unsafe fn set_values<T: Copy>(
     value: *const T,
     set: impl Fn(&mut Instance, &'static Variable, T) -> Result<(), fmi2Status>,
 ) -> fmi2Status {
-    call(c, func, mask::SET_VALUES, |inst| {
-        let (Some(vrs), Some(vals)) = (slice(vr, nvr), slice(value, nvr)) else {
-            return inst.fail(&format!("{func}: vr or value is NULL with nvr = {nvr}"));
-        };
-        for (&r, &v) in vrs.iter().zip(vals) {
-            let var = match check_settable(inst, func, r, ty) {
-                Ok(var) => var,
-                Err(s) => return s,
-            };
-            if let Err(s) = set(inst, var, v) {
-                return s;
-            }
-            inst.clock.dirty = true;
-        }
-        fmi2OK
-    })
-}
-
-fn model_set(
-    inst: &mut Instance,
-    func: &str,
-    var: &Variable,
-    r: Result<(), String>,
-) -> Result<(), fmi2Status> {
-    r.map_err(|m| {
-        inst.fail(&format!(
-            "{func}: {} (vr {}): {m}",
-            var.name, var.value_reference
-        ))
-    })
+    values::set(c, func, &access(ty), vr, nvr, value, set)
 }
 
 /// # Safety
@@ -237,15 +147,7 @@ pub unsafe extern "C" fn fmi2SetReal(
 ) -> fmi2Status {
     const F: &str = "fmi2SetReal";
     set_values(c, F, VarType::Real, vr, nvr, value, |inst, var, v| {
-        if !v.is_finite() {
-            return Err(inst.fail(&format!(
-                "{F}: {} (vr {}) = {v} is not a finite number",
-                var.name, var.value_reference
-            )));
-        }
-        check_range(inst, F, var, v)?;
-        let r = inst.model.set_real(var.value_reference, v);
-        model_set(inst, F, var, r)
+        values::set_real(inst, F, var, v)
     })
 }
 
@@ -260,15 +162,7 @@ pub unsafe extern "C" fn fmi2SetInteger(
 ) -> fmi2Status {
     const F: &str = "fmi2SetInteger";
     set_values(c, F, VarType::Integer, vr, nvr, value, |inst, var, v| {
-        if var.var_type == VarType::Enumeration && !var.enumeration_values.contains(&v) {
-            return Err(inst.fail(&format!(
-                "{F}: {} = {v} is not one of its enumeration values {:?}",
-                var.name, var.enumeration_values
-            )));
-        }
-        check_range(inst, F, var, v as f64)?;
-        let r = inst.model.set_integer(var.value_reference, v);
-        model_set(inst, F, var, r)
+        values::set_integer(inst, F, var, v.into())
     })
 }
 

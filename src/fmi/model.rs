@@ -24,7 +24,7 @@ pub enum Outcome {
     Error(String),
 }
 
-/// A Co-Simulation model. `Clone` gives `fmi2GetFMUstate` its copy.
+/// A Co-Simulation model. `Clone` gives `fmi2GetFMUstate` and `fmi3GetFMUState` their copy.
 pub trait CoSimModel: Clone + Send + 'static {
     /// Generated from `modelDescription/<modelIdentifier>.xml`.
     const DESCRIPTION: &'static ModelDescription;
@@ -154,7 +154,8 @@ impl<T: CoSimModel> DynModel for T {
 /// Creates a boxed model from the decoded resource directory.
 pub type Instantiator = fn(Option<&Path>, &Logger) -> Result<Box<dyn DynModel>, String>;
 
-/// One row of the dispatch table: `fmi2Instantiate` picks the row whose GUID matches.
+/// One row of the dispatch table: `fmi2Instantiate` and `fmi3InstantiateCoSimulation` pick
+/// the row whose GUID (the FMI 3 instantiationToken) matches.
 #[derive(Clone, Copy)]
 pub struct FmuEntry {
     pub description: &'static ModelDescription,
@@ -178,4 +179,40 @@ impl FmuEntry {
             step_derivatives: T::STEP_DERIVATIVES,
         }
     }
+}
+
+/// The row of `registry` for `token` (the FMI 2 GUID, the FMI 3 instantiationToken: the
+/// same string), or why there is none; `what` names the argument in the message. A binary
+/// packaged as `<modelIdentifier>.so` (`.dll`) stands for that model only.
+pub fn find_entry(
+    registry: &'static [FmuEntry],
+    what: &str,
+    token: &str,
+) -> Result<&'static FmuEntry, String> {
+    let packaged_as = super::binary::own_file_stem().and_then(|stem| {
+        registry
+            .iter()
+            .find(|e| e.description.model_identifier == stem)
+    });
+    if let Some(own) = packaged_as {
+        if own.description.guid != token {
+            return Err(format!(
+                "{what} {token} does not match this FMU ({} {})",
+                own.description.model_identifier, own.description.guid
+            ));
+        }
+    }
+    registry
+        .iter()
+        .find(|e| e.description.guid == token)
+        .ok_or_else(|| {
+            let known: Vec<String> = registry
+                .iter()
+                .map(|e| format!("{} {}", e.description.model_identifier, e.description.guid))
+                .collect();
+            format!(
+                "unknown {what} {token}; this binary implements {}",
+                known.join(", ")
+            )
+        })
 }

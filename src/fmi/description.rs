@@ -150,3 +150,38 @@ impl ModelDescription {
         self.log_categories.iter().position(|c| *c == name)
     }
 }
+
+/// Where an instance is in its life, as far as setting a variable goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SetPhase {
+    Instantiated,
+    Initialization,
+    /// Between steps (FMI 2 stepComplete, FMI 3 stepMode).
+    Stepping,
+    /// Nothing may be set.
+    Closed,
+}
+
+/// Whether `var` may be set in `phase` (both standards' rules for their setters):
+/// instantiated: non-constant with initial exact/approx, or an input; initialization:
+/// non-constant with initial exact, or an input; stepping: inputs and tunable parameters.
+pub fn settable_in(var: &Variable, phase: SetPhase) -> bool {
+    if var.variability == Variability::Constant {
+        return false;
+    }
+    match phase {
+        SetPhase::Instantiated => {
+            matches!(var.initial, Initial::Exact | Initial::Approx)
+                || var.causality == Causality::Input
+        }
+        SetPhase::Initialization => {
+            var.initial == Initial::Exact || var.causality == Causality::Input
+        }
+        SetPhase::Stepping => {
+            var.causality == Causality::Input
+                || (var.causality == Causality::Parameter
+                    && var.variability == Variability::Tunable)
+        }
+        SetPhase::Closed => false,
+    }
+}
