@@ -1,13 +1,17 @@
 //! `cargo run -p fmu-build --release [-- --no-build] [--out DIR]`: builds the release cdylib
 //! (`cargo build --release --lib -p terrafmu`, honouring CARGO_TARGET_DIR) and writes one
-//! `<modelIdentifier>.fmu` per `modelDescription/*.xml` into `target/fmu/`.
+//! `<modelIdentifier>.fmu` per `modelDescription/*.xml` into `target/fmu/` (FMI 2.0) and
+//! one into `target/fmu3/` (FMI 3.0, its XML written from the FMI 2.0 one); with
+//! `--out DIR` into DIR and DIR/fmi3. Both archives carry the same shared library.
 //!
 //! Windows: once `.ci/build-windows.sh` has built `target/cross/x86_64-pc-windows-gnu/release/
 //! terrafmu.dll`, every run brings that DLL up to date too (`.ci/build-windows.sh lib`, an
 //! incremental cargo build) and packages it as `binaries/win64/<Id>.dll`; without it the
 //! archives hold linux64 only, and one line says so. `--no-build` packages both as they are.
 
-use fmu_build::{fmu_entries, read_dir_files, Inputs};
+use fmu_build::{fmu3_entries, fmu_entries, read_dir_files, Inputs};
+
+type Packager = fn(&Inputs) -> Result<(String, fmu_build::archive::Entries), String>;
 use std::path::PathBuf;
 use std::process::{Command, ExitCode};
 
@@ -22,9 +26,12 @@ fn run() -> Result<(), String> {
         .map(PathBuf::from)
         .map(|p| if p.is_relative() { root.join(p) } else { p })
         .unwrap_or_else(|| root.join("target"));
-    let out_dir = match args.iter().position(|a| a == "--out") {
-        Some(i) => PathBuf::from(args.get(i + 1).ok_or("--out needs a directory")?),
-        None => target.join("fmu"),
+    let (out_dir, out3_dir) = match args.iter().position(|a| a == "--out") {
+        Some(i) => {
+            let out = PathBuf::from(args.get(i + 1).ok_or("--out needs a directory")?);
+            (out.clone(), out.join("fmi3"))
+        }
+        None => (target.join("fmu"), target.join("fmu3")),
     };
     if !no_build {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
@@ -66,7 +73,9 @@ fn run() -> Result<(), String> {
     let so_path = target.join("release").join("libterrafmu.so");
     let binary = std::fs::read(&so_path).map_err(|e| format!("{}: {e}", so_path.display()))?;
     let resources = read_dir_files(&root.join("resources"))?;
-    std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
+    for dir in [&out_dir, &out3_dir] {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
     let md_dir = root.join("modelDescription");
     let mut xmls: Vec<PathBuf> = std::fs::read_dir(&md_dir)
         .map_err(|e| format!("{}: {e}", md_dir.display()))?
@@ -78,18 +87,24 @@ fn run() -> Result<(), String> {
         let xml = std::fs::read_to_string(&xml_path)
             .map_err(|e| format!("{}: {e}", xml_path.display()))?;
         let text = std::fs::read_to_string(xml_path.with_extension("html")).ok();
-        let (id, entries) = fmu_entries(&Inputs {
+        let inputs = Inputs {
             model_description: &xml,
             model_text: text.as_deref(),
             binary_linux64: &binary,
             binary_win64: dll.as_deref(),
             resources: resources.clone(),
-        })
-        .map_err(|e| format!("{}: {e}", xml_path.display()))?;
-        let bytes = fmu_build::archive::write_zip(&entries)?;
-        let fmu = out_dir.join(format!("{id}.fmu"));
-        std::fs::write(&fmu, &bytes).map_err(|e| format!("{}: {e}", fmu.display()))?;
-        println!("{} ({} bytes)", fmu.display(), bytes.len());
+        };
+        for (entries, dir) in [
+            (fmu_entries as Packager, &out_dir),
+            (fmu3_entries, &out3_dir),
+        ] {
+            let (id, entries) =
+                entries(&inputs).map_err(|e| format!("{}: {e}", xml_path.display()))?;
+            let bytes = fmu_build::archive::write_zip(&entries)?;
+            let fmu = dir.join(format!("{id}.fmu"));
+            std::fs::write(&fmu, &bytes).map_err(|e| format!("{}: {e}", fmu.display()))?;
+            println!("{} ({} bytes)", fmu.display(), bytes.len());
+        }
     }
     Ok(())
 }

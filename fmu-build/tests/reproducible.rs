@@ -232,3 +232,50 @@ fn a_win64_dll_goes_beside_the_linux64_binary_reproducibly() {
         "{err}"
     );
 }
+
+#[test]
+fn the_fmi3_archive_carries_the_same_binary_under_the_fmi3_platform_tuple() {
+    let xml = std::fs::read_to_string(root().join("modelDescription/TerraWheel.xml")).unwrap();
+    let resources = fmu_build::read_dir_files(&root().join("resources")).unwrap();
+    let both: Vec<&str> = elf::FMI2_CS_FUNCTIONS
+        .iter()
+        .chain(elf::FMI3_FUNCTIONS.iter())
+        .copied()
+        .collect();
+    let binary = synthetic_elf(&both);
+    let inputs = Inputs {
+        model_description: &xml,
+        model_text: None,
+        binary_linux64: &binary,
+        binary_win64: None,
+        resources,
+    };
+    let build = || write_zip(&fmu_build::fmu3_entries(&inputs).unwrap().1).unwrap();
+    let a = build();
+    assert_eq!(a, build());
+    let mut z = zip::ZipArchive::new(std::io::Cursor::new(a)).unwrap();
+    let mut so = Vec::new();
+    z.by_name("binaries/x86_64-linux/TerraWheel.so")
+        .unwrap()
+        .read_to_end(&mut so)
+        .unwrap();
+    assert_eq!(so, binary);
+    let mut md = String::new();
+    z.by_name("modelDescription.xml")
+        .unwrap()
+        .read_to_string(&mut md)
+        .unwrap();
+    assert!(md.contains("fmiVersion=\"3.0\""));
+    // A library without the FMI 3 functions is refused for the FMI 3 archive only.
+    let fmi2_only = synthetic_elf(&elf::FMI2_CS_FUNCTIONS);
+    let inputs = Inputs {
+        binary_linux64: &fmi2_only,
+        ..inputs
+    };
+    assert!(fmu_build::fmu_entries(&inputs).is_ok());
+    let err = fmu_build::fmu3_entries(&inputs).unwrap_err();
+    assert!(
+        err.contains("x86_64-linux") && err.contains("fmi3DoStep"),
+        "{err}"
+    );
+}

@@ -142,6 +142,19 @@ impl ModelDescription {
         }
     }
 
+    /// One past the highest value reference: where FMI 3 declares the independent variable
+    /// `time` that FMI 2 descriptions do not list (fmu-build's conversion puts it there).
+    pub fn next_value_reference(&self) -> u32 {
+        if self.by_reference.iter().any(|t| !t.is_empty()) {
+            return self.by_reference.iter().map(|t| t.len()).max().unwrap_or(0) as u32;
+        }
+        self.variables
+            .iter()
+            .map(|v| v.value_reference + 1)
+            .max()
+            .unwrap_or(0)
+    }
+
     pub fn variable_by_name(&self, name: &str) -> Option<&'static Variable> {
         self.variables.iter().find(|v| v.name == name)
     }

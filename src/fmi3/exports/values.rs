@@ -68,6 +68,9 @@ unsafe fn set_values<T: Copy>(
     values::set(c, func, &access(ty), vr, nvr, value, set)
 }
 
+/// `time`, the independent variable FMI 3 requires, has the value reference after the
+/// description's last; a request that names it is answered one value at a time.
+///
 /// # Safety
 /// Pointer arguments are null or valid arrays of `nValueReferences` elements.
 #[no_mangle]
@@ -78,6 +81,28 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     values: *mut fmi3Float64,
     nValues: usize,
 ) -> fmi3Status {
+    let time_vr = instance(c).map(|i| i.description.next_value_reference());
+    let vrs = crate::fmi::ffi::slice(vr, nValueReferences);
+    if let (Some(t), Some(vrs)) = (time_vr, vrs) {
+        if vrs.contains(&t) && nValues == nValueReferences && !values.is_null() {
+            let mut worst = fmi3OK;
+            for (i, r) in vrs.iter().enumerate() {
+                let s = if *r == t {
+                    call(c, "fmi3GetFloat64", mask::GET_VALUES, |inst| {
+                        *values.add(i) = inst.clock.time;
+                        fmi3OK
+                    })
+                } else {
+                    fmi3GetFloat64(c, r, 1, values.add(i), 1)
+                };
+                worst = worst.max(s);
+                if worst >= fmi3Error {
+                    break;
+                }
+            }
+            return worst;
+        }
+    }
     get_values(
         c,
         "fmi3GetFloat64",
