@@ -142,11 +142,59 @@ impl ModelDescription {
         }
     }
 
+    /// One past the highest value reference: where FMI 3 declares the independent variable
+    /// `time` that FMI 2 descriptions do not list (fmu-build's conversion puts it there).
+    pub fn next_value_reference(&self) -> u32 {
+        if self.by_reference.iter().any(|t| !t.is_empty()) {
+            return self.by_reference.iter().map(|t| t.len()).max().unwrap_or(0) as u32;
+        }
+        self.variables
+            .iter()
+            .map(|v| v.value_reference + 1)
+            .max()
+            .unwrap_or(0)
+    }
+
     pub fn variable_by_name(&self, name: &str) -> Option<&'static Variable> {
         self.variables.iter().find(|v| v.name == name)
     }
 
     pub fn log_category_index(&self, name: &str) -> Option<usize> {
         self.log_categories.iter().position(|c| *c == name)
+    }
+}
+
+/// Where an instance is in its life, as far as setting a variable goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SetPhase {
+    Instantiated,
+    Initialization,
+    /// Between steps (FMI 2 stepComplete, FMI 3 stepMode).
+    Stepping,
+    /// Nothing may be set.
+    Closed,
+}
+
+/// Whether `var` may be set in `phase` (both standards' rules for their setters):
+/// instantiated: non-constant with initial exact/approx, or an input; initialization:
+/// non-constant with initial exact, or an input; stepping: inputs and tunable parameters.
+pub fn settable_in(var: &Variable, phase: SetPhase) -> bool {
+    if var.variability == Variability::Constant {
+        return false;
+    }
+    match phase {
+        SetPhase::Instantiated => {
+            matches!(var.initial, Initial::Exact | Initial::Approx)
+                || var.causality == Causality::Input
+        }
+        SetPhase::Initialization => {
+            var.initial == Initial::Exact || var.causality == Causality::Input
+        }
+        SetPhase::Stepping => {
+            var.causality == Causality::Input
+                || (var.causality == Causality::Parameter
+                    && var.variability == Variability::Tunable)
+        }
+        SetPhase::Closed => false,
     }
 }
