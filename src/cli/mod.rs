@@ -1,6 +1,7 @@
 //! The `terrafmu` command line: argument parsing and printing only. Each subcommand lives in
 //! its own file and calls into the library.
 
+mod batch;
 mod cosim;
 pub mod identify;
 pub mod optimize;
@@ -27,6 +28,8 @@ struct Cli {
 enum Command {
     /// Rover + wheels + traction controllers on a scenario: CSV, PNG plot, summary
     Run(run::RunArgs),
+    /// Many runs of one scenario with some numbers replaced: JSON lines in, summaries out, the FMUs loaded once
+    Batch(batch::BatchArgs),
     /// SSP systems of our FMUs: export a scenario, run a system in our master
     System(system::SystemCmd),
     /// Fixed-step co-simulation of an FMI 2.0 CS FMU with CSV inputs and outputs
@@ -152,6 +155,7 @@ pub fn main() -> ExitCode {
         Command::Wheel(cmd) => wheel::run(cmd),
         Command::Sweep(cmd) => sweep::run(cmd),
         Command::Run(args) => run::run(args),
+        Command::Batch(args) => batch::run(args),
         Command::System(cmd) => system::run(cmd),
         Command::Cosim(args) => cosim::run(args),
         Command::Identify(a) => identify::run(a),

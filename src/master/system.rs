@@ -395,6 +395,36 @@ pub fn run_system(
 pub fn run_system_to(
     sys: &SystemStructure,
     cfg: &SystemConfig,
+    progress: impl FnMut(f64),
+    sink: &mut dyn RowSink,
+) -> Result<SystemOutcome, MasterError> {
+    run_system_with(&mut FmuCache::default(), sys, cfg, progress, sink)
+}
+
+/// FMUs loaded once each (keyed by their source path) and kept for the next run: a batch of
+/// runs of one system with different parameter values unpacks and binds every FMU once.
+#[derive(Default)]
+pub struct FmuCache {
+    fmus: BTreeMap<std::path::PathBuf, Fmu>,
+}
+
+impl FmuCache {
+    /// How many distinct FMUs are loaded.
+    pub fn len(&self) -> usize {
+        self.fmus.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.fmus.is_empty()
+    }
+}
+
+/// [`run_system_to`] with the FMUs taken from `cache` (those not in it are loaded and kept).
+/// Every run instantiates its components afresh, so runs do not share instance state.
+pub fn run_system_with(
+    cache: &mut FmuCache,
+    sys: &SystemStructure,
+    cfg: &SystemConfig,
     mut progress: impl FnMut(f64),
     sink: &mut dyn RowSink,
 ) -> Result<SystemOutcome, MasterError> {
@@ -409,12 +439,12 @@ pub fn run_system_to(
     let t0 = sys.start_time;
     let grid = Grid::new(t0, stop, h)?;
     // One loaded FMU per distinct source; the instances share it.
-    let mut fmus: BTreeMap<std::path::PathBuf, Fmu> = BTreeMap::new();
     for c in &sys.components {
-        if !fmus.contains_key(&c.source) {
-            fmus.insert(c.source.clone(), Fmu::load(&c.source)?);
+        if !cache.fmus.contains_key(&c.source) {
+            cache.fmus.insert(c.source.clone(), Fmu::load(&c.source)?);
         }
     }
+    let fmus = &cache.fmus;
     let names: Vec<String> = sys.components.iter().map(|c| c.name.clone()).collect();
     let index: BTreeMap<&str, usize> = names
         .iter()

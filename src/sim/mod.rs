@@ -13,6 +13,7 @@
 //! shown by halving h (docs/control.md).
 
 pub mod agreement;
+pub mod overrides;
 pub mod plot;
 pub mod scenario;
 pub mod system_ssp;

@@ -251,14 +251,22 @@ pub fn export_ssp(
     fmu_dir: &Path,
     out: &Path,
 ) -> Result<PathBuf, SimError> {
-    let (comps, cons) = system_of(scenario, controlled)?;
+    copy_fmus(fmu_dir, out)?;
+    write_system(scenario, controlled, out)
+}
+
+fn io_error(p: &Path, e: std::io::Error) -> SimError {
+    SimError::Scenario(format!("{}: {e}", p.display()))
+}
+
+/// The system's FMU files from `fmu_dir` into `out/resources/`.
+fn copy_fmus(fmu_dir: &Path, out: &Path) -> Result<(), SimError> {
     let res = out.join("resources");
-    let io = |p: &Path, e: std::io::Error| SimError::Scenario(format!("{}: {e}", p.display()));
-    std::fs::create_dir_all(&res).map_err(|e| io(&res, e))?;
+    std::fs::create_dir_all(&res).map_err(|e| io_error(&res, e))?;
     for f in FMU_FILES {
         let src = fmu_dir.join(f);
         std::fs::copy(&src, res.join(f)).map_err(|e| {
-            io(
+            io_error(
                 &src,
                 std::io::Error::new(
                     e.kind(),
@@ -267,6 +275,12 @@ pub fn export_ssp(
             )
         })?;
     }
+    Ok(())
+}
+
+/// `out/SystemStructure.ssd` of the scenario, its FMUs in `out/resources/`.
+fn write_system(scenario: &Scenario, controlled: bool, out: &Path) -> Result<PathBuf, SimError> {
+    let (comps, cons) = system_of(scenario, controlled)?;
     let name = format!(
         "{}{}",
         scenario.name,
@@ -274,7 +288,7 @@ pub fn export_ssp(
     );
     let ssd = write_ssd(&name, &comps, &cons, scenario.duration, scenario.step);
     let path = out.join("SystemStructure.ssd");
-    std::fs::write(&path, ssd).map_err(|e| io(&path, e))?;
+    std::fs::write(&path, ssd).map_err(|e| io_error(&path, e))?;
     Ok(path)
 }
 
@@ -389,48 +403,81 @@ pub fn run_fmu_system(
     fmu_dir: &Path,
     progress: impl FnMut(f64),
 ) -> Result<super::Run, SimError> {
-    use crate::master::ssp::SystemStructure;
-    use crate::master::system::{run_system, SystemConfig};
-    let dir = tempfile::tempdir().map_err(|e| SimError::Scenario(e.to_string()))?;
-    let ssd = export_ssp(scenario, controlled, fmu_dir, dir.path())?;
-    let m = |e: crate::master::MasterError| SimError::Scenario(format!("FMU system: {e}"));
-    let sys = SystemStructure::load(&ssd).map_err(m)?;
-    let mut record = sample_columns();
-    if controlled {
-        for i in 1..=N_WHEELS {
-            for v in ["high_sinkage_alarm", "stall_alarm"] {
-                record.push(format!("controller{i}.{v}"));
+    FmuBatch::new(fmu_dir, controlled)?.run(scenario, progress)
+}
+
+/// Runs of scenarios in our master with the FMUs copied, unpacked and bound once: each run
+/// writes its own system (parameter values) beside the same FMU files and instantiates its
+/// components afresh, so a run gives what [`run_fmu_system`] gives for its scenario alone.
+pub struct FmuBatch {
+    dir: tempfile::TempDir,
+    controlled: bool,
+    cache: crate::master::system::FmuCache,
+}
+
+impl FmuBatch {
+    pub fn new(fmu_dir: &Path, controlled: bool) -> Result<Self, SimError> {
+        let dir = tempfile::tempdir().map_err(|e| SimError::Scenario(e.to_string()))?;
+        copy_fmus(fmu_dir, dir.path())?;
+        Ok(FmuBatch {
+            dir,
+            controlled,
+            cache: Default::default(),
+        })
+    }
+
+    pub fn run(
+        &mut self,
+        scenario: &Scenario,
+        progress: impl FnMut(f64),
+    ) -> Result<super::Run, SimError> {
+        use crate::master::ssp::SystemStructure;
+        use crate::master::system::{run_system_with, SystemConfig, SystemResult};
+        let controlled = self.controlled;
+        let ssd = write_system(scenario, controlled, self.dir.path())?;
+        let m = |e: crate::master::MasterError| SimError::Scenario(format!("FMU system: {e}"));
+        let sys = SystemStructure::load(&ssd).map_err(m)?;
+        let mut record = sample_columns();
+        if controlled {
+            for i in 1..=N_WHEELS {
+                for v in ["high_sinkage_alarm", "stall_alarm"] {
+                    record.push(format!("controller{i}.{v}"));
+                }
             }
         }
+        let cfg = SystemConfig {
+            record_every: scenario.record_every.max(1),
+            record,
+            ..SystemConfig::default()
+        };
+        let mut res = SystemResult::default();
+        let outcome =
+            run_system_with(&mut self.cache, &sys, &cfg, progress, &mut res).map_err(m)?;
+        res.steps = outcome.steps;
+        res.ended_by = outcome.ended_by;
+        let setpoint = if controlled {
+            scenario.controller_params()?.setpoint.slip
+        } else {
+            scenario.resolve_setpoint()?.slip
+        };
+        let (samples, immobilised_at) = samples_from_system(&res, setpoint)?;
+        let last = &res.rows[samples.len() - 1];
+        let entries: u32 = (1..=N_WHEELS)
+            .filter_map(|i| res.column(&format!("wheel{i}.high_sinkage_entries")))
+            .map(|c| last[c] as u32)
+            .sum();
+        let stall = (1..=N_WHEELS)
+            .filter_map(|i| res.column(&format!("controller{i}.stall_alarm")))
+            .any(|c| res.rows[..samples.len()].iter().any(|r| r[c] != 0.0));
+        let summary = super::summarize(
+            scenario,
+            controlled,
+            "fmu",
+            &samples,
+            entries,
+            stall,
+            immobilised_at,
+        );
+        Ok(super::Run { samples, summary })
     }
-    let cfg = SystemConfig {
-        record_every: scenario.record_every.max(1),
-        record,
-        ..SystemConfig::default()
-    };
-    let res = run_system(&sys, &cfg, progress).map_err(m)?;
-    let setpoint = if controlled {
-        scenario.controller_params()?.setpoint.slip
-    } else {
-        scenario.resolve_setpoint()?.slip
-    };
-    let (samples, immobilised_at) = samples_from_system(&res, setpoint)?;
-    let last = &res.rows[samples.len() - 1];
-    let entries: u32 = (1..=N_WHEELS)
-        .filter_map(|i| res.column(&format!("wheel{i}.high_sinkage_entries")))
-        .map(|c| last[c] as u32)
-        .sum();
-    let stall = (1..=N_WHEELS)
-        .filter_map(|i| res.column(&format!("controller{i}.stall_alarm")))
-        .any(|c| res.rows[..samples.len()].iter().any(|r| r[c] != 0.0));
-    let summary = super::summarize(
-        scenario,
-        controlled,
-        "fmu",
-        &samples,
-        entries,
-        stall,
-        immobilised_at,
-    );
-    Ok(super::Run { samples, summary })
 }
