@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The Python side of the tests in two venvs:
-#   .venv            fmpy, pytest, third-party masters, pymoo comparison
+#   .venv            fmpy, pytest, third-party masters, pymoo comparison, campaigns (Dask)
 #   .venv-container  an older fmpy whose fmucontainer builds working FMI 2 container FMUs
 #                    (see tests/python/requirements-container.txt for why)
 # A venv whose stamp matches the hash of its requirements files is left alone (no pip run),
@@ -26,5 +26,5 @@ install_venv() {
   done
   echo "$hash" >"$stamp"
 }
-install_venv .venv tests/python/requirements.txt benches/pymoo/requirements.txt
+install_venv .venv tests/python/requirements.txt benches/pymoo/requirements.txt python/requirements.txt
 install_venv .venv-container tests/python/requirements-container.txt

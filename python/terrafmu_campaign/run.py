@@ -1,0 +1,103 @@
+"""A campaign on Dask: the samples split into chunks, one task per chunk not yet finished,
+then the chunk files merged and the report written."""
+
+import logging
+import os
+import shutil
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from . import design, report
+from .worker import chunk_path, run_chunk
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def terrafmu_binary():
+    given = os.environ.get("TERRAFMU_BIN")
+    if given:
+        return given
+    built = ROOT / "target" / "release" / "terrafmu"
+    if built.is_file():
+        return str(built)
+    found = shutil.which("terrafmu")
+    if found:
+        return found
+    raise FileNotFoundError(
+        "no terrafmu binary: build it (cargo build --release) or set TERRAFMU_BIN")
+
+
+def job_of(campaign, terrafmu=None, fmus=None):
+    return {
+        "terrafmu": terrafmu or terrafmu_binary(),
+        "scenario": str(campaign.scenario),
+        "engine": campaign.engine,
+        "step": campaign.step,
+        "fmus": str(Path(fmus).resolve()) if fmus else None,
+        "paths": [q.path for q in campaign.vary],
+        "out": str(Path(campaign.out).resolve()),
+    }
+
+
+def chunks_of(campaign, values):
+    n, size = len(values), campaign.chunk_size
+    return [
+        (k, [(i, [float(x) for x in values[i]]) for i in range(k * size, min(n, (k + 1) * size))])
+        for k in range(campaign.chunks)
+    ]
+
+
+def run(campaign, scheduler=None, workers=None, terrafmu=None, fmus=None, progress=True,
+        client=None):
+    """Run what is not finished yet, merge, report; returns the merged table's path."""
+    from dask.distributed import Client, LocalCluster, as_completed
+    from tqdm import tqdm
+
+    values = design.samples(campaign)
+    job = job_of(campaign, terrafmu, fmus)
+    todo = [(k, rows) for k, rows in chunks_of(campaign, values)
+            if not chunk_path(job["out"], k).exists()]
+    own = None
+    if client is None and todo:
+        if scheduler:
+            client = own = Client(scheduler)
+        else:
+            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
+                                   threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.ERROR)
+            client = own = Client(cluster)
+    try:
+        if todo:
+            futures = [client.submit(run_chunk, k, rows, job, key=f"{campaign.name}-chunk-{k}",
+                                     pure=False)
+                       for k, rows in todo]
+            bar = tqdm(total=len(values), unit="sample", disable=not progress,
+                       initial=len(values) - sum(len(r) for _, r in todo))
+            sizes = {f.key: len(rows) for f, (_, rows) in zip(futures, todo)}
+            for f in as_completed(futures):
+                f.result()
+                bar.update(sizes[f.key])
+            bar.close()
+    finally:
+        if own is not None:
+            cluster = getattr(own, "cluster", None)
+            own.close()
+            if cluster is not None:
+                cluster.close()
+    return merge(campaign, job, values)
+
+
+def merge(campaign, job, values):
+    out = Path(job["out"])
+    tables = [pq.read_table(chunk_path(out, k)) for k in range(campaign.chunks)]
+    table = pa.concat_tables(tables).sort_by("sample")
+    if table.num_rows != len(values) or table.column("sample").to_pylist() != list(range(len(values))):
+        raise RuntimeError(f"{out}: the chunk files do not hold samples 0..{len(values) - 1} once each")
+    merged = out / "results.parquet"
+    tmp = out / ".results.parquet.tmp"
+    pq.write_table(table, tmp)
+    os.replace(tmp, merged)
+    report.write(campaign, table, out)
+    return merged
