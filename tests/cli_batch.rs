@@ -127,3 +127,33 @@ fn a_line_that_is_not_a_request_is_an_error() {
         assert!(err.contains("stdin line 1"), "{line}: {err}");
     }
 }
+
+#[test]
+fn check_paths_gives_current_values_or_names_the_bad_path() {
+    let out = terrafmu()
+        .arg("batch")
+        .arg(scenario("flat"))
+        .args([
+            "--check-paths",
+            "rover.mass,soil.cohesion,soil.friction_angle_deg",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["rover.mass"], 15.0);
+    assert_eq!(j["soil.cohesion"], 1300.0);
+    assert!((j["soil.friction_angle_deg"].as_f64().unwrap() - 31.1).abs() < 1e-12);
+    let bad = terrafmu()
+        .arg("batch")
+        .arg(scenario("flat"))
+        .args(["--check-paths", "rover.mass,wheel.radios"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("wheel.radios"));
+}

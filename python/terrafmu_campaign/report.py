@@ -112,8 +112,10 @@ def _sensitivity(campaign, d, ok):
     return out
 
 
-def write(campaign, table, out):
+def write(campaign, table, out, nominal=None):
     summary = summarise(campaign, table)
+    if nominal is not None:
+        summary["nominal"] = nominal
     tmp = out / ".summary.json.tmp"
     tmp.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
     tmp.replace(out / "summary.json")

@@ -9,7 +9,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from . import design, report
+from . import design, report, spec
 from .worker import chunk_path, run_chunk
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -41,6 +41,19 @@ def job_of(campaign, terrafmu=None, fmus=None):
     }
 
 
+def nominal_values(job):
+    """The scenario's own value at each varied path; a path it does not have is an error
+    before anything runs."""
+    import json
+    import subprocess
+
+    cmd = [job["terrafmu"], "batch", job["scenario"], "--check-paths", ",".join(job["paths"])]
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise spec.CampaignError(done.stderr.strip().removeprefix("terrafmu: error: "))
+    return json.loads(done.stdout)
+
+
 def chunks_of(campaign, values):
     n, size = len(values), campaign.chunk_size
     return [
@@ -57,6 +70,7 @@ def run(campaign, scheduler=None, workers=None, terrafmu=None, fmus=None, progre
 
     values = design.samples(campaign)
     job = job_of(campaign, terrafmu, fmus)
+    job["nominal"] = nominal_values(job)
     todo = [(k, rows) for k, rows in chunks_of(campaign, values)
             if not chunk_path(job["out"], k).exists()]
     own = None
@@ -99,5 +113,5 @@ def merge(campaign, job, values):
     tmp = out / ".results.parquet.tmp"
     pq.write_table(table, tmp)
     os.replace(tmp, merged)
-    report.write(campaign, table, out)
+    report.write(campaign, table, out, job.get("nominal"))
     return merged

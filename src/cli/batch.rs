@@ -3,7 +3,7 @@
 //! the order read; the campaign tools drive it (docs/campaigns.md).
 
 use super::run::{fmu_dir, scenario_from, summary_json, Engine};
-use crate::sim::overrides::with_overrides;
+use crate::sim::overrides::{current_values, with_overrides};
 use crate::sim::system_ssp::FmuBatch;
 use crate::sim::System;
 use std::io::{BufRead, Write};
@@ -31,6 +31,10 @@ pub struct BatchArgs {
     /// Communication step h (s)
     #[arg(long)]
     pub step: Option<f64>,
+    /// Run nothing: print the scenario's current value at each of these comma-separated
+    /// paths as one JSON object (in the paths' units), or fail naming the first bad path
+    #[arg(long, value_delimiter = ',')]
+    pub check_paths: Option<Vec<String>>,
 }
 
 #[derive(serde::Deserialize)]
@@ -43,6 +47,16 @@ struct Request {
 
 pub fn run(args: BatchArgs) -> Result<(), String> {
     let base = scenario_from(args.scenario.as_deref(), None, None, args.step)?;
+    if let Some(paths) = &args.check_paths {
+        let values = current_values(&base, paths).map_err(|e| e.to_string())?;
+        let object: serde_json::Map<String, serde_json::Value> = paths
+            .iter()
+            .cloned()
+            .zip(values.into_iter().map(Into::into))
+            .collect();
+        println!("{}", serde_json::Value::Object(object));
+        return Ok(());
+    }
     let controlled = !args.open_loop;
     let mut fmus = match args.engine {
         Engine::Fmu => Some(

@@ -20,30 +20,22 @@ pub fn with_overrides(scenario: &Scenario, set: &[(String, f64)]) -> Result<Scen
         if !x.is_finite() {
             return Err(err(format!("{path} = {x}: not a finite number")));
         }
-        let targets: Vec<(Vec<String>, f64)> = if path == "grade_deg" {
-            let points = tree
-                .get("rover")
-                .and_then(|r| r.get("grade"))
-                .and_then(|g| g.get("points"))
-                .and_then(Value::as_array)
-                .map_or(0, Vec::len);
-            let last = points
-                .checked_sub(1)
-                .ok_or_else(|| err("grade_deg: the grade profile has no points".into()))?;
-            let segments = ["rover", "grade", "points", &last.to_string(), "1"];
-            vec![(segments.map(String::from).to_vec(), x.to_radians())]
-        } else if let Some(field) = path.strip_prefix("soil.") {
-            (0..scenario.terrain.len())
-                .map(|i| {
-                    let segments = ["terrain", &i.to_string(), "soil", field];
-                    (segments.map(String::from).to_vec(), *x)
-                })
-                .collect()
-        } else {
-            vec![(path.split('.').map(String::from).collect(), *x)]
-        };
-        for (segments, value) in targets {
-            set_number(&mut tree, &segments, value).map_err(|m| err(format!("{path}: {m}")))?;
+        for (segments, degrees) in targets(&tree, scenario, path).map_err(err)? {
+            let (leaf, in_degrees) =
+                leaf(&mut tree, &segments).map_err(|m| err(format!("{path}: {m}")))?;
+            let x = if degrees || in_degrees {
+                x.to_radians()
+            } else {
+                *x
+            };
+            *leaf = match leaf {
+                Value::Float(_) => Value::Float(x),
+                Value::Integer(_) if x.fract() == 0.0 && x.abs() < 9.0e15 => {
+                    Value::Integer(x as i64)
+                }
+                Value::Integer(_) => return Err(err(format!("{path}: {x} is not a whole number"))),
+                _ => unreachable!("`leaf` gives numbers only"),
+            };
         }
     }
     let mut out: Scenario = tree
@@ -54,8 +46,63 @@ pub fn with_overrides(scenario: &Scenario, set: &[(String, f64)]) -> Result<Scen
     Ok(out)
 }
 
-/// Set the number at `path` in `tree`; a library soil on the way is made explicit first.
-fn set_number(tree: &mut Value, path: &[String], x: f64) -> Result<(), String> {
+/// The scenario's current value at each path, in the paths' units (for `soil.FIELD`, the
+/// first patch's): what a campaign checks its paths with before it runs.
+pub fn current_values(scenario: &Scenario, paths: &[String]) -> Result<Vec<f64>, SimError> {
+    let err = |m: String| SimError::Scenario(format!("{}: {m}", scenario.name));
+    let mut tree = Value::try_from(scenario).map_err(|e| err(e.to_string()))?;
+    let mut values = Vec::with_capacity(paths.len());
+    for path in paths {
+        let mut first = None;
+        for (segments, degrees) in targets(&tree, scenario, path).map_err(err)? {
+            let (leaf, in_degrees) =
+                leaf(&mut tree, &segments).map_err(|m| err(format!("{path}: {m}")))?;
+            let x = leaf.as_float().or(leaf.as_integer().map(|i| i as f64));
+            let x = x.expect("`leaf` gives numbers only");
+            first.get_or_insert(if degrees || in_degrees {
+                x.to_degrees()
+            } else {
+                x
+            });
+        }
+        values.push(first.ok_or_else(|| err(format!("{path}: no terrain patch")))?);
+    }
+    Ok(values)
+}
+
+/// The tree paths a campaign path stands for, each with whether its value is in degrees.
+fn targets(
+    tree: &Value,
+    scenario: &Scenario,
+    path: &str,
+) -> Result<Vec<(Vec<String>, bool)>, String> {
+    let strings = |s: &[&str]| s.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    Ok(if path == "grade_deg" {
+        let points = tree
+            .get("rover")
+            .and_then(|r| r.get("grade"))
+            .and_then(|g| g.get("points"))
+            .and_then(Value::as_array)
+            .map_or(0, Vec::len);
+        let last = points
+            .checked_sub(1)
+            .ok_or("grade_deg: the grade profile has no points")?;
+        vec![(
+            strings(&["rover", "grade", "points", &last.to_string(), "1"]),
+            true,
+        )]
+    } else if let Some(field) = path.strip_prefix("soil.") {
+        (0..scenario.terrain.len())
+            .map(|i| (strings(&["terrain", &i.to_string(), "soil", field]), false))
+            .collect()
+    } else {
+        vec![(path.split('.').map(String::from).collect(), false)]
+    })
+}
+
+/// The number at `path` in `tree`, and whether the path gives it in degrees (an angle's
+/// name + `_deg`); a library soil on the way is made explicit first.
+fn leaf<'a>(tree: &'a mut Value, path: &[String]) -> Result<(&'a mut Value, bool), String> {
     let (last, inner) = path.split_last().ok_or("empty path")?;
     let mut node = tree;
     for (depth, key) in inner.iter().enumerate() {
@@ -66,20 +113,15 @@ fn set_number(tree: &mut Value, path: &[String], x: f64) -> Result<(), String> {
         }
     }
     // An angle may be given in degrees under its name + `_deg` (the scenario stores radians).
-    let (last, x) = match last.strip_suffix("_deg") {
-        Some(stem) if child(node, last).is_none() && child(node, stem).is_some() => {
-            (stem, x.to_radians())
-        }
-        _ => (last.as_str(), x),
+    let (last, degrees) = match last.strip_suffix("_deg") {
+        Some(stem) if child(node, last).is_none() && child(node, stem).is_some() => (stem, true),
+        _ => (last.as_str(), false),
     };
     let leaf = child(node, last).ok_or_else(|| format!("no {:?}", path.join(".")))?;
-    *leaf = match leaf {
-        Value::Float(_) => Value::Float(x),
-        Value::Integer(_) if x.fract() == 0.0 && x.abs() < 9.0e15 => Value::Integer(x as i64),
-        Value::Integer(_) => return Err(format!("{x} is not a whole number")),
-        other => return Err(format!("is a {}, not a number", other.type_str())),
-    };
-    Ok(())
+    match leaf {
+        Value::Float(_) | Value::Integer(_) => Ok((leaf, degrees)),
+        other => Err(format!("is a {}, not a number", other.type_str())),
+    }
 }
 
 fn child<'a>(node: &'a mut Value, key: &str) -> Option<&'a mut Value> {
@@ -139,6 +181,28 @@ mod tests {
             soil.shear_deformation_modulus,
             lete.shear_deformation_modulus
         );
+    }
+
+    #[test]
+    fn current_values_are_read_in_the_paths_units() {
+        let s = slope_ramp();
+        let paths = [
+            "rover.mass",
+            "soil.friction_angle_deg",
+            "grade_deg",
+            "record_every",
+        ];
+        let paths: Vec<String> = paths.iter().map(|p| p.to_string()).collect();
+        let v = current_values(&s, &paths).unwrap();
+        let lete = resolve_soil(&s.terrain[0].soil).unwrap();
+        let grade = s.rover.grade.points.last().unwrap().1.to_degrees();
+        assert_eq!(
+            v,
+            [s.rover.mass, lete.friction_angle.to_degrees(), grade, 20.0]
+        );
+        approx::assert_relative_eq!(grade, 15.0, max_relative = 1e-12);
+        let e = current_values(&s, &["wheel.radiuss".to_string()]).unwrap_err();
+        assert!(e.to_string().contains("no \"wheel.radiuss\""), "{e}");
     }
 
     #[test]

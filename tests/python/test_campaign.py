@@ -68,6 +68,7 @@ def load(f, out):
 def in_process(c, terrafmu_bin):
     """Every chunk in turn in this process: the reference."""
     job = run.job_of(c, str(terrafmu_bin), str(target_dir() / "fmu"))
+    job["nominal"] = run.nominal_values(job)
     values = design.samples(c)
     for k, rows in run.chunks_of(c, values):
         run_chunk(k, rows, job)
@@ -121,15 +122,17 @@ def test_a_real_cluster_gives_the_in_process_table(tmp_path, terrafmu_bin, clust
     assert got.equals(reference)
     assert got.num_rows == 200
     summary = json.loads((tmp_path / "dask" / "summary.json").read_text())
+    assert summary["nominal"] == {"soil.cohesion": 1300.0, "soil.friction_angle_deg": pytest.approx(31.1, abs=1e-12),
+                                  "rover.mass": 15.0}
     assert summary["finished"] + summary["failed"] == 200
     assert summary["metrics"]["distance_m"]["n"] == summary["finished"] > 0
 
 
-def test_one_or_two_local_workers_give_the_same_table(tmp_path, terrafmu_bin):
-    f = campaign_file(tmp_path, samples=24, chunk_size=4)
+def test_one_two_or_eight_local_workers_give_the_same_table(tmp_path, terrafmu_bin):
+    f = campaign_file(tmp_path, samples=24, chunk_size=3)
     one = dask_run(load(f, tmp_path / "one"), terrafmu_bin, workers=1)
-    two = dask_run(load(f, tmp_path / "two"), terrafmu_bin, workers=2)
-    assert one.equals(two)
+    for n in (2, 8):
+        assert dask_run(load(f, tmp_path / f"w{n}"), terrafmu_bin, workers=n).equals(one), n
     # a sample's values depend on (seed, index) only
     c = load(f, tmp_path / "x")
     assert design.monte_carlo_row(c, 17) == list(one.slice(17, 1).select([q.path for q in c.vary]).to_pylist()[0].values())
@@ -190,6 +193,14 @@ def test_bad_campaign_files_are_clear_errors(tmp_path, edit, says):
     assert says in str(e.value) and str(f) in str(e.value)
 
 
+def test_a_path_the_scenario_does_not_have_stops_the_campaign_before_it_runs(tmp_path, terrafmu_bin):
+    f = campaign_file(tmp_path)
+    f.write_text(f.read_text().replace('path = "rover.mass"', 'path = "rover.mas"'))
+    with pytest.raises(spec.CampaignError, match="rover.mas"):
+        dask_run(load(f, tmp_path / "badpath"), terrafmu_bin, client=object())
+    assert not (tmp_path / "badpath").exists()
+
+
 def test_a_failing_sample_is_a_recorded_outcome(tmp_path, terrafmu_bin):
     f = campaign_file(tmp_path, samples=6, chunk_size=3)
     f.write_text(f.read_text().replace("low = 0.0\nhigh = 3000.0", "low = -2000.0\nhigh = 3000.0")
@@ -199,6 +210,21 @@ def test_a_failing_sample_is_a_recorded_outcome(tmp_path, terrafmu_bin):
     assert "failed" in status
     reasons = [r for r, s in zip(table.column("reason").to_pylist(), status) if s == "failed"]
     assert all("cohesion" in r for r in reasons), reasons
+
+
+def test_the_command_line_prints_the_summary_table_and_fails_clearly(tmp_path, terrafmu_bin):
+    f = campaign_file(tmp_path, samples=4, chunk_size=2)
+    cli = [sys.executable, str(REPO / "python" / "campaign.py")]
+    env = dict(os.environ, TERRAFMU_BIN=str(terrafmu_bin))
+    ok = subprocess.run(cli + [str(f), "--out", str(tmp_path / "cli"), "--workers", "1",
+                               "--fmus", str(target_dir() / "fmu"), "--no-progress"],
+                        capture_output=True, text=True, env=env, timeout=300)
+    assert ok.returncode == 0, ok.stderr
+    assert "4 of 4 samples finished" in ok.stdout and "distance_m" in ok.stdout
+    for png in ("distributions.png", "probabilities.png"):
+        assert (tmp_path / "cli" / png).stat().st_size > 0
+    bad = subprocess.run(cli + [str(tmp_path / "missing.toml")], capture_output=True, text=True, env=env)
+    assert bad.returncode == 1 and bad.stderr.startswith("campaign: error: ") and "Traceback" not in bad.stderr
 
 
 def test_the_shipped_campaigns_load(tmp_path):
