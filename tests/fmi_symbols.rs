@@ -40,6 +40,13 @@ fn the_shared_library_exports_every_fmi2_cs_function() {
         .filter(|e| e.starts_with("fmi2") && !required.contains(&e.as_str()))
         .collect();
     assert!(extra.is_empty(), "unexpected fmi2 exports: {extra:?}");
+    // Built for the CPU it runs on, which decides the folder fmu-build files it under.
+    let cpu = if cfg!(target_arch = "aarch64") {
+        elf::EM_AARCH64
+    } else {
+        elf::EM_X86_64
+    };
+    assert_eq!(elf::machine(&bytes).unwrap(), cpu);
     // And the reader itself rejects what is not an ELF.
     assert!(elf::exported_functions(b"not an elf").is_err());
 }

@@ -57,14 +57,31 @@ fn u64_at(b: &[u8], o: usize) -> Result<u64, String> {
         .ok_or_else(|| format!("file truncated at byte {o}"))
 }
 
-/// Names of the defined, globally visible function symbols in `.dynsym`.
-pub fn exported_functions(elf: &[u8]) -> Result<Vec<String>, String> {
+/// `e_machine` of x86-64 and of AArch64 (ARM64).
+pub const EM_X86_64: u16 = 62;
+pub const EM_AARCH64: u16 = 183;
+
+/// Refuses what is not a little-endian ELF64 file (the only kind this module reads).
+fn check_header(elf: &[u8]) -> Result<(), String> {
     if elf.get(..4) != Some(b"\x7fELF") {
         return Err("not an ELF file".into());
     }
-    if elf[4] != 2 || elf[5] != 1 {
+    if elf.get(4..6) != Some(&[2, 1]) {
         return Err("only little-endian ELF64 is supported".into());
     }
+    Ok(())
+}
+
+/// The CPU an ELF file is built for (`e_machine`: [`EM_X86_64`], [`EM_AARCH64`], …). The
+/// symbol reading below does not depend on it: both CPUs use the same ELF64 layout.
+pub fn machine(elf: &[u8]) -> Result<u16, String> {
+    check_header(elf)?;
+    u16_at(elf, 0x12)
+}
+
+/// Names of the defined, globally visible function symbols in `.dynsym`.
+pub fn exported_functions(elf: &[u8]) -> Result<Vec<String>, String> {
+    check_header(elf)?;
     let shoff = u64_at(elf, 0x28)? as usize;
     let shentsize = u16_at(elf, 0x3A)? as usize;
     let shnum = u16_at(elf, 0x3C)? as usize;

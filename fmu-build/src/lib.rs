@@ -5,17 +5,19 @@ pub mod docs;
 pub mod elf;
 pub mod md;
 pub mod pe;
+pub mod platform;
 
 use archive::Entries;
+use platform::Platform;
 use std::path::Path;
 
 /// Everything that goes into one `.fmu`, read from the repository.
 pub struct Inputs<'a> {
     pub model_description: &'a str,
     pub model_text: Option<&'a str>,
-    pub binary_linux64: &'a [u8],
-    /// The same library built for Windows x86-64, when there is one.
-    pub binary_win64: Option<&'a [u8]>,
+    /// The library built for each platform folder (linux64 from the Linux build, the others
+    /// where they were built too), in the order they are checked.
+    pub binaries: Vec<(&'static Platform, &'a [u8])>,
     /// (file name, bytes) of `resources/`
     pub resources: Vec<(String, Vec<u8>)>,
 }
@@ -24,31 +26,17 @@ pub struct Inputs<'a> {
 pub fn fmu_entries(inputs: &Inputs) -> Result<(String, Entries), String> {
     let md = md::parse(inputs.model_description)?;
     let id = md.model_identifier.clone();
-    let missing = elf::missing_fmi2_functions(inputs.binary_linux64)?;
-    if !missing.is_empty() {
-        return Err(format!("the binary does not export {}", missing.join(", ")));
-    }
-    if let Some(dll) = inputs.binary_win64 {
-        let missing = pe::missing_fmi2_functions(dll).map_err(|e| format!("win64 DLL: {e}"))?;
-        if !missing.is_empty() {
-            return Err(format!(
-                "the win64 DLL does not export {}",
-                missing.join(", ")
-            ));
+    let mut e = Entries::new();
+    for (platform, binary) in &inputs.binaries {
+        platform.check(binary)?;
+        if e.insert(platform.entry(&id), binary.to_vec()).is_some() {
+            return Err(format!("two binaries for {}", platform.folder));
         }
     }
-    let mut e = Entries::new();
     e.insert(
         "modelDescription.xml".into(),
         inputs.model_description.as_bytes().to_vec(),
     );
-    e.insert(
-        format!("binaries/linux64/{id}.so"),
-        inputs.binary_linux64.to_vec(),
-    );
-    if let Some(dll) = inputs.binary_win64 {
-        e.insert(format!("binaries/win64/{id}.dll"), dll.to_vec());
-    }
     for (name, bytes) in &inputs.resources {
         e.insert(format!("resources/{name}"), bytes.clone());
     }

@@ -2,14 +2,77 @@
 //! (`cargo build --release --lib -p terrafmu`, honouring CARGO_TARGET_DIR) and writes one
 //! `<modelIdentifier>.fmu` per `modelDescription/*.xml` into `target/fmu/`.
 //!
-//! Windows: once `.ci/build-windows.sh` has built `target/cross/x86_64-pc-windows-gnu/release/
-//! terrafmu.dll`, every run brings that DLL up to date too (`.ci/build-windows.sh lib`, an
-//! incremental cargo build) and packages it as `binaries/win64/<Id>.dll`; without it the
-//! archives hold linux64 only, and one line says so. `--no-build` packages both as they are.
+//! Other platforms: once a cross-build script has built its binary (`.ci/build-windows.sh`:
+//! `target/cross/x86_64-pc-windows-gnu/release/terrafmu.dll`; `.ci/build-aarch64.sh`:
+//! `target/cross/aarch64-unknown-linux-gnu/release/libterrafmu.so`), every run brings that
+//! binary up to date too (the script with `lib`, an incremental cargo build) and packages it
+//! (`binaries/win64/<Id>.dll`, `binaries/aarch64-linux/<Id>.so`); a platform not built is
+//! left out, and one line says so. `--no-build` packages what is there as it is.
 
+use fmu_build::platform::{Platform, AARCH64_LINUX, LINUX64, WIN64};
 use fmu_build::{fmu_entries, read_dir_files, Inputs};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
+
+/// A binary one of the cross-build scripts writes under `<target>/cross/`.
+struct CrossBuild {
+    platform: &'static Platform,
+    triple: &'static str,
+    file: &'static str,
+    script: &'static str,
+}
+
+const CROSS_BUILDS: [CrossBuild; 2] = [
+    CrossBuild {
+        platform: &WIN64,
+        triple: "x86_64-pc-windows-gnu",
+        file: "terrafmu.dll",
+        script: ".ci/build-windows.sh",
+    },
+    CrossBuild {
+        platform: &AARCH64_LINUX,
+        triple: "aarch64-unknown-linux-gnu",
+        file: "libterrafmu.so",
+        script: ".ci/build-aarch64.sh",
+    },
+];
+
+/// The cross-built binary, brought up to date first unless `no_build`; `None` (said in one
+/// line) when that platform was never built here.
+fn cross_binary(
+    cross: &CrossBuild,
+    root: &Path,
+    target: &Path,
+    no_build: bool,
+) -> Result<Option<Vec<u8>>, String> {
+    let path = target
+        .join("cross")
+        .join(cross.triple)
+        .join("release")
+        .join(cross.file);
+    if !path.is_file() {
+        println!(
+            "fmu-build: no {}: no {} binary ({} adds it)",
+            path.display(),
+            cross.platform.folder,
+            cross.script
+        );
+        return Ok(None);
+    }
+    if !no_build {
+        let status = Command::new("bash")
+            .current_dir(root)
+            .args([cross.script, "lib"])
+            .status()
+            .map_err(|e| format!("cannot run {}: {e}", cross.script))?;
+        if !status.success() {
+            return Err(format!("{} lib failed: {status}", cross.script));
+        }
+    }
+    let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("{}: {}", cross.platform.folder, path.display());
+    Ok(Some(bytes))
+}
 
 fn run() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -37,32 +100,12 @@ fn run() -> Result<(), String> {
             return Err(format!("cargo build failed: {status}"));
         }
     }
-    let dll_path = target
-        .join("cross")
-        .join("x86_64-pc-windows-gnu")
-        .join("release")
-        .join("terrafmu.dll");
-    if !no_build && dll_path.is_file() {
-        let status = Command::new("bash")
-            .current_dir(&root)
-            .args([".ci/build-windows.sh", "lib"])
-            .status()
-            .map_err(|e| format!("cannot run .ci/build-windows.sh: {e}"))?;
-        if !status.success() {
-            return Err(format!(".ci/build-windows.sh lib failed: {status}"));
+    let mut cross = Vec::new();
+    for c in &CROSS_BUILDS {
+        if let Some(bytes) = cross_binary(c, &root, &target, no_build)? {
+            cross.push((c.platform, bytes));
         }
     }
-    let dll = if dll_path.is_file() {
-        let bytes = std::fs::read(&dll_path).map_err(|e| format!("{}: {e}", dll_path.display()))?;
-        println!("win64: {}", dll_path.display());
-        Some(bytes)
-    } else {
-        println!(
-            "fmu-build: no {}: linux64 only (.ci/build-windows.sh adds win64)",
-            dll_path.display()
-        );
-        None
-    };
     let so_path = target.join("release").join("libterrafmu.so");
     let binary = std::fs::read(&so_path).map_err(|e| format!("{}: {e}", so_path.display()))?;
     let resources = read_dir_files(&root.join("resources"))?;
@@ -81,8 +124,9 @@ fn run() -> Result<(), String> {
         let (id, entries) = fmu_entries(&Inputs {
             model_description: &xml,
             model_text: text.as_deref(),
-            binary_linux64: &binary,
-            binary_win64: dll.as_deref(),
+            binaries: std::iter::once((&LINUX64, binary.as_slice()))
+                .chain(cross.iter().map(|(p, b)| (*p, b.as_slice())))
+                .collect(),
             resources: resources.clone(),
         })
         .map_err(|e| format!("{}: {e}", xml_path.display()))?;

@@ -3,8 +3,11 @@
 
 use crate::elf::{u16_at, u32_at};
 
-/// Names in the export directory's name table, sorted.
-pub fn exported_functions(pe: &[u8]) -> Result<Vec<String>, String> {
+/// COFF `Machine` of x86-64.
+pub const MACHINE_AMD64: u16 = 0x8664;
+
+/// The offset of the COFF file header, after the `PE\0\0` signature.
+fn coff_header(pe: &[u8]) -> Result<usize, String> {
     if pe.get(..2) != Some(b"MZ") {
         return Err("not a PE file".into());
     }
@@ -12,7 +15,17 @@ pub fn exported_functions(pe: &[u8]) -> Result<Vec<String>, String> {
     if pe.get(nt..nt + 4) != Some(b"PE\0\0") {
         return Err("not a PE file".into());
     }
-    let coff = nt + 4;
+    Ok(nt + 4)
+}
+
+/// The CPU a PE file is built for (COFF `Machine`: [`MACHINE_AMD64`], …).
+pub fn machine(pe: &[u8]) -> Result<u16, String> {
+    u16_at(pe, coff_header(pe)?)
+}
+
+/// Names in the export directory's name table, sorted.
+pub fn exported_functions(pe: &[u8]) -> Result<Vec<String>, String> {
+    let coff = coff_header(pe)?;
     let sections = u16_at(pe, coff + 2)? as usize;
     let optional = coff + 20;
     let optional_size = u16_at(pe, coff + 16)? as usize;

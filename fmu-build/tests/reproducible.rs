@@ -1,14 +1,20 @@
 //! The packager over fixed inputs (no cargo, no built library): a synthetic ELF with the FMI
 //! exports, the real TerraWheel.xml and resources → the same archive bytes twice, with the
 //! expected layout; a binary missing an export is refused by name. The same for a synthetic
-//! Windows DLL beside it.
+//! Windows DLL and a synthetic AArch64 ELF beside it.
 
+use fmu_build::platform::{Platform, AARCH64_LINUX, LINUX64, WIN64};
 use fmu_build::{archive::write_zip, elf, fmu_entries, pe, Inputs};
 use std::io::Read;
 
-/// A minimal little-endian ELF64 with a .dynsym/.dynstr pair defining `funcs` as global
-/// functions (plus one undefined and one local symbol that must be ignored).
+/// A minimal little-endian x86-64 ELF64 with a .dynsym/.dynstr pair defining `funcs` as
+/// global functions (plus one undefined and one local symbol that must be ignored).
 fn synthetic_elf(funcs: &[&str]) -> Vec<u8> {
+    synthetic_elf_for(elf::EM_X86_64, funcs)
+}
+
+/// [`synthetic_elf`] for the CPU `machine`.
+fn synthetic_elf_for(machine: u16, funcs: &[&str]) -> Vec<u8> {
     let mut dynstr = vec![0u8];
     let mut syms = vec![[0u8; 24]]; // the null symbol
     let mut add = |name: &str, info: u8, shndx: u16| {
@@ -31,6 +37,7 @@ fn synthetic_elf(funcs: &[&str]) -> Vec<u8> {
     elf[..4].copy_from_slice(b"\x7fELF");
     elf[4] = 2; // 64-bit
     elf[5] = 1; // little endian
+    elf[0x12..0x14].copy_from_slice(&machine.to_le_bytes());
     let dynsym_off = elf.len();
     elf.extend_from_slice(&dynsym);
     let dynstr_off = elf.len();
@@ -82,8 +89,7 @@ fn same_inputs_give_byte_identical_fmus() {
         let (id, entries) = fmu_entries(&Inputs {
             model_description: &xml,
             model_text: Some("<p>model</p>"),
-            binary_linux64: &binary,
-            binary_win64: None,
+            binaries: vec![(&LINUX64, &binary[..])],
             resources: resources.clone(),
         })
         .unwrap();
@@ -132,8 +138,7 @@ fn a_binary_missing_an_export_is_refused_by_name() {
     let err = fmu_entries(&Inputs {
         model_description: &xml,
         model_text: None,
-        binary_linux64: &binary,
-        binary_win64: None,
+        binaries: vec![(&LINUX64, &binary[..])],
         resources: vec![],
     })
     .err()
@@ -195,40 +200,103 @@ fn pe_reader_lists_the_export_names() {
     assert!(pe::exported_functions(&synthetic_elf(&[])).is_err());
 }
 
-#[test]
-fn a_win64_dll_goes_beside_the_linux64_binary_reproducibly() {
+/// TerraWheel packaged with `binaries` (no resources), as archive bytes, or the refusal.
+fn package(binaries: &[(&'static Platform, &[u8])]) -> Result<Vec<u8>, String> {
     let xml = std::fs::read_to_string(root().join("modelDescription/TerraWheel.xml")).unwrap();
-    let binary = synthetic_elf(&elf::FMI2_CS_FUNCTIONS);
-    let dll = synthetic_dll(&elf::FMI2_CS_FUNCTIONS);
-    let build = |dll: &[u8]| {
-        fmu_entries(&Inputs {
-            model_description: &xml,
-            model_text: None,
-            binary_linux64: &binary,
-            binary_win64: Some(dll),
-            resources: vec![],
-        })
-        .map(|(_, entries)| write_zip(&entries).unwrap())
-    };
-    let a = build(&dll).unwrap();
-    assert_eq!(a, build(&dll).unwrap());
-    let mut z = zip::ZipArchive::new(std::io::Cursor::new(a)).unwrap();
-    let mut packaged = Vec::new();
-    z.by_name("binaries/win64/TerraWheel.dll")
-        .unwrap()
-        .read_to_end(&mut packaged)
-        .unwrap();
-    assert_eq!(packaged, dll);
-    assert!(z.by_name("binaries/linux64/TerraWheel.so").is_ok());
+    fmu_entries(&Inputs {
+        model_description: &xml,
+        model_text: None,
+        binaries: binaries.to_vec(),
+        resources: vec![],
+    })
+    .map(|(_, entries)| write_zip(&entries).unwrap())
+}
 
-    let some: Vec<&str> = elf::FMI2_CS_FUNCTIONS
+/// The file `name` of the archive `fmu`, if it is there.
+fn entry(fmu: &[u8], name: &str) -> Option<Vec<u8>> {
+    let mut z = zip::ZipArchive::new(std::io::Cursor::new(fmu)).unwrap();
+    let mut file = z.by_name(name).ok()?;
+    let mut bytes = Vec::new();
+    file.read_to_end(&mut bytes).unwrap();
+    Some(bytes)
+}
+
+/// The FMI functions but `absent`.
+fn all_but(absent: &str) -> Vec<&'static str> {
+    elf::FMI2_CS_FUNCTIONS
         .iter()
         .copied()
-        .filter(|f| *f != "fmi2GetStatus")
-        .collect();
-    let err = build(&synthetic_dll(&some)).err().unwrap();
+        .filter(|f| *f != absent)
+        .collect()
+}
+
+#[test]
+fn a_win64_dll_goes_beside_the_linux64_binary_reproducibly() {
+    let binary = synthetic_elf(&elf::FMI2_CS_FUNCTIONS);
+    let dll = synthetic_dll(&elf::FMI2_CS_FUNCTIONS);
+    let build = |dll: &[u8]| package(&[(&LINUX64, &binary), (&WIN64, dll)]);
+    let a = build(&dll).unwrap();
+    assert_eq!(a, build(&dll).unwrap());
+    assert_eq!(entry(&a, "binaries/win64/TerraWheel.dll").unwrap(), dll);
+    assert!(entry(&a, "binaries/linux64/TerraWheel.so").is_some());
+
+    let err = build(&synthetic_dll(&all_but("fmi2GetStatus")))
+        .err()
+        .unwrap();
     assert!(
         err.contains("win64") && err.contains("fmi2GetStatus"),
         "{err}"
     );
+}
+
+#[test]
+fn elf_and_pe_readers_tell_the_cpu() {
+    let arm = synthetic_elf_for(elf::EM_AARCH64, &["fmi2DoStep"]);
+    assert_eq!(elf::machine(&arm).unwrap(), elf::EM_AARCH64);
+    assert_eq!(elf::exported_functions(&arm).unwrap(), ["fmi2DoStep"]);
+    assert_eq!(elf::machine(&synthetic_elf(&[])).unwrap(), elf::EM_X86_64);
+    assert_eq!(pe::machine(&synthetic_dll(&[])).unwrap(), pe::MACHINE_AMD64);
+    assert!(elf::machine(b"\x7fELF").is_err());
+    assert!(pe::machine(&arm).is_err());
+}
+
+#[test]
+fn an_aarch64_library_goes_into_aarch64_linux_reproducibly() {
+    let binary = synthetic_elf(&elf::FMI2_CS_FUNCTIONS);
+    let arm = synthetic_elf_for(elf::EM_AARCH64, &elf::FMI2_CS_FUNCTIONS);
+    let build = |arm: &[u8]| package(&[(&LINUX64, &binary), (&AARCH64_LINUX, arm)]);
+    let a = build(&arm).unwrap();
+    assert_eq!(a, build(&arm).unwrap());
+    assert_eq!(
+        entry(&a, "binaries/aarch64-linux/TerraWheel.so").unwrap(),
+        arm
+    );
+    assert!(entry(&a, "binaries/linux64/TerraWheel.so").is_some());
+
+    // An x86-64 library offered for aarch64-linux, and the other way round, are refused.
+    let err = build(&binary).err().unwrap();
+    assert!(
+        err.contains("aarch64-linux") && err.contains("AArch64") && err.contains("x86-64"),
+        "{err}"
+    );
+    let err = package(&[(&LINUX64, &arm)]).err().unwrap();
+    assert!(err.contains("linux64") && err.contains("AArch64"), "{err}");
+    // A missing export is named with the folder.
+    let err = build(&synthetic_elf_for(elf::EM_AARCH64, &all_but("fmi2Reset")))
+        .err()
+        .unwrap();
+    assert!(
+        err.contains("aarch64-linux") && err.contains("fmi2Reset"),
+        "{err}"
+    );
+    // A DLL is no ELF.
+    let err = build(&synthetic_dll(&elf::FMI2_CS_FUNCTIONS))
+        .err()
+        .unwrap();
+    assert!(err.contains("not an ELF file"), "{err}");
+    // The same folder twice is refused.
+    let err = package(&[(&LINUX64, &binary), (&LINUX64, &binary)])
+        .err()
+        .unwrap();
+    assert!(err.contains("two binaries for linux64"), "{err}");
 }
