@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 #[derive(Args, Debug)]
 pub struct CosimArgs {
-    /// The FMU to run (FMI 2.0 Co-Simulation, binary for linux64)
+    /// The FMU to run (FMI 2.0 Co-Simulation, with a binary for this master's platform: linux64, win64 or aarch64-linux)
     #[arg(long)]
     fmu: PathBuf,
     /// CSV of inputs: a `time` column (s) then one column per input variable, by name

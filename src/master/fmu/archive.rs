@@ -95,15 +95,35 @@ fn is_other_platforms_binary(relative: &Path) -> bool {
     top == "binaries" && platform_folder().is_ok_and(|own| folder != own)
 }
 
-/// The FMI 2.0 platform folder of the binaries this master can load.
-pub(super) fn platform_folder() -> Result<&'static str, MasterError> {
-    if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
-        Ok("linux64")
-    } else if cfg!(all(windows, target_arch = "x86_64")) {
-        Ok("win64")
-    } else {
-        Err(MasterError::NoBinary(
-            "this master is built for linux64 and win64 only".into(),
-        ))
+/// The platform folders this master knows, by the `(OS, ARCH)` of `std::env::consts`:
+/// FMI 2.0's own folders, and FMI 3.0's name for ARM64 Linux, for which FMI 2.0 has none
+/// (fmu-build packages that binary there).
+const PLATFORM_FOLDERS: [(&str, &str, &str); 3] = [
+    ("linux", "x86_64", "linux64"),
+    ("windows", "x86_64", "win64"),
+    ("linux", "aarch64", "aarch64-linux"),
+];
+
+/// The folder of `binaries/` for a master built for `os` and `arch`.
+pub(super) fn folder_for(os: &str, arch: &str) -> Result<&'static str, MasterError> {
+    if let Some((_, _, folder)) = PLATFORM_FOLDERS
+        .iter()
+        .find(|(o, a, _)| *o == os && *a == arch)
+    {
+        return Ok(folder);
     }
+    let known: Vec<String> = PLATFORM_FOLDERS
+        .iter()
+        .map(|(o, a, folder)| format!("{folder} ({a} {o})"))
+        .collect();
+    Err(MasterError::NoBinary(format!(
+        "this master is built for {arch} {os}, which has no binaries folder it knows; \
+         it loads those of {} only",
+        known.join(", ")
+    )))
+}
+
+/// The platform folder of the binaries this master can load.
+pub(super) fn platform_folder() -> Result<&'static str, MasterError> {
+    folder_for(std::env::consts::OS, std::env::consts::ARCH)
 }

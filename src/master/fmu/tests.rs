@@ -39,6 +39,9 @@ fn only_this_platforms_binaries_are_unpacked() {
     for name in [
         format!("binaries/{own}/M.bin"),
         "binaries/other64/M.bin".into(),
+        "binaries/linux64/M.so".into(),
+        "binaries/win64/M.dll".into(),
+        "binaries/aarch64-linux/M.so".into(),
         "binaries/README".into(),
         "resources/r.txt".into(),
     ] {
@@ -53,6 +56,11 @@ fn only_this_platforms_binaries_are_unpacked() {
     assert!(into.join("binaries/README").is_file());
     assert!(into.join("resources/r.txt").is_file());
     assert!(!into.join("binaries/other64").exists());
+    for folder in ["linux64", "win64", "aarch64-linux"] {
+        if folder != own {
+            assert!(!into.join("binaries").join(folder).exists(), "{folder}");
+        }
+    }
 }
 
 #[test]
@@ -140,18 +148,58 @@ fn load_err(entries: &[(&str, &str)]) -> MasterError {
     }
 }
 
+/// Where model M's binary for this master's platform is (`binaries/linux64/M.so` on x86-64 Linux).
+fn own_binary() -> String {
+    let own = super::archive::platform_folder().unwrap();
+    format!("binaries/{own}/M.{}", std::env::consts::DLL_EXTENSION)
+}
+
 #[test]
-fn an_archive_without_the_linux64_binary_is_refused_by_name() {
+fn an_archive_without_this_platforms_binary_is_refused_by_name() {
     let e = load_err(&[("modelDescription.xml", MD)]);
     assert!(matches!(e, MasterError::NoBinary(_)), "{e}");
-    assert!(e.to_string().contains("binaries/linux64/M.so"), "{e}");
+    assert!(e.to_string().contains(&own_binary()), "{e}");
+}
+
+#[test]
+fn each_platform_has_its_folder_and_the_others_are_refused_listing_them() {
+    use super::archive::folder_for;
+    assert_eq!(folder_for("linux", "x86_64").unwrap(), "linux64");
+    assert_eq!(folder_for("windows", "x86_64").unwrap(), "win64");
+    assert_eq!(folder_for("linux", "aarch64").unwrap(), "aarch64-linux");
+    let e = folder_for("linux", "riscv64").unwrap_err();
+    assert!(matches!(e, MasterError::NoBinary(_)), "{e}");
+    let message = e.to_string();
+    for part in ["riscv64 linux", "linux64", "win64", "aarch64-linux"] {
+        assert!(message.contains(part), "{part} not in {message}");
+    }
+    #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+    assert_eq!(super::archive::platform_folder().unwrap(), "linux64");
+    #[cfg(all(target_os = "linux", target_arch = "aarch64"))]
+    assert_eq!(super::archive::platform_folder().unwrap(), "aarch64-linux");
+}
+
+#[test]
+fn an_archive_with_only_other_platforms_binaries_is_refused_naming_this_ones() {
+    let own = super::archive::platform_folder().unwrap();
+    let others: Vec<String> = ["linux64/M.so", "win64/M.dll", "aarch64-linux/M.so"]
+        .iter()
+        .filter(|f| !f.starts_with(&format!("{own}/")))
+        .map(|f| format!("binaries/{f}"))
+        .collect();
+    assert_eq!(others.len(), 2);
+    let mut entries = vec![("modelDescription.xml", MD)];
+    entries.extend(others.iter().map(|f| (f.as_str(), "x")));
+    let e = load_err(&entries);
+    assert!(matches!(e, MasterError::NoBinary(_)), "{e}");
+    assert!(e.to_string().contains(&own_binary()), "{e}");
 }
 
 #[test]
 fn a_binary_that_is_not_a_shared_library_is_a_load_error() {
     let e = load_err(&[
         ("modelDescription.xml", MD),
-        ("binaries/linux64/M.so", "not an ELF file"),
+        (&own_binary(), "not an ELF file"),
     ]);
     assert!(matches!(e, MasterError::Library { .. }), "{e}");
 }
