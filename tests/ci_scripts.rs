@@ -3,8 +3,8 @@
 //! run while a venv's stamp matches its requirements, no apt-get while the packages are
 //! installed); without root a missing package is one line saying what to install.
 //! Run in a scratch copy of the scripts with logging stand-ins for cargo, apt-get,
-//! dpkg-query, id, sudo, the venvs' python, wine, the mingw-w64 compiler and the two
-//! Windows scripts.
+//! dpkg-query, id, sudo, the venvs' python, wine, the mingw-w64 compiler, qemu-aarch64, the
+//! aarch64 cross compiler and the Windows and aarch64 build and test scripts.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -64,6 +64,11 @@ impl Scratch {
         stub(d.join("bin/x86_64-w64-mingw32-gcc"), "exit 0");
         stub(d.join(".ci/build-windows.sh"), "exit 0");
         stub(d.join("tests/windows/run.sh"), "exit 0");
+        // The same for qemu and the aarch64 cross compiler.
+        stub(d.join("bin/qemu-aarch64"), "exit 0");
+        stub(d.join("bin/aarch64-linux-gnu-gcc"), "exit 0");
+        stub(d.join(".ci/build-aarch64.sh"), "exit 0");
+        stub(d.join("tests/aarch64/run.sh"), "exit 0");
         Scratch { dir }
     }
 
@@ -104,17 +109,21 @@ fn the_test_command_sets_up_first_and_then_passes_through() {
     let build = position(&log, "cargo run -p fmu-build --release");
     let test = position(&log, "cargo test --workspace --release");
     let pytest = position(&log, "-m pytest tests/python -q");
-    // the win64 DLL before packaging, the Wine tests last
+    // the win64 DLL and the aarch64 library before packaging, their tests last
     let windows_build = position(&log, ".ci/build-windows.sh");
     let windows_tests = position(&log, "tests/windows/run.sh");
+    let aarch64_build = position(&log, ".ci/build-aarch64.sh");
+    let aarch64_tests = position(&log, "tests/aarch64/run.sh");
     assert!(
         checks < pip && pip < windows_build && windows_build < build,
         "{log}"
     );
+    assert!(pip < aarch64_build && aarch64_build < build, "{log}");
     assert!(
         build < test && test < pytest && pytest < windows_tests,
         "{log}"
     );
+    assert!(pytest < aarch64_tests, "{log}");
     assert!(!log.contains("apt-get"), "{log}");
     // everything there now: no pip, no apt-get, straight to the build
     let (out, log) = s.run("tests/run-all.sh");

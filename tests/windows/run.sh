@@ -55,34 +55,11 @@ check() { # name, Linux output, Windows output: same bytes, or within compare.py
   fi
 }
 
-cat > "$work/wheel.csv" <<'CSV'
-time,normal_load,angular_velocity,forward_velocity
-0,60,1.0,0.05
-2,80,2.0,0.10
-4,100,2.5,0.12
-CSV
-cat > "$work/controller.csv" <<'CSV'
-time,angular_velocity,forward_velocity,normal_load,drawbar_pull,measured_torque,enable,measured_slip
-0,2.0,0.10,80,5,2,1,0.3
-1,2.5,0.12,90,8,3,1,0.25
-2,2.2,0.15,85,9,3.5,1,0.2
-CSV
-cat > "$work/rover.csv" <<'CSV'
-time,torque_command_1,torque_command_2,torque_command_3,torque_command_4,drawbar_pull_1,drawbar_pull_2,drawbar_pull_3,drawbar_pull_4
-0,2,2,2,2,5,5,5,5
-1,3,3,3,3,6,6,6,6
-CSV
-cat > "$work/trivial.csv" <<'CSV'
-time,u
-0,0
-0.5,1
-1,-1
-CSV
-cosim_case() { # FMU, input CSV, step, stop
-  local name=$1 input=$2 step=$3 stop=$4
-  "$linux" cosim --fmu "$fmus/$name.fmu" --input "$work/$input" --step "$step" --stop "$stop" \
+cosim_case() { # FMU, input CSV of tests/cosim_inputs/, step, stop
+  local name=$1 input=$root/tests/cosim_inputs/$2 step=$3 stop=$4
+  "$linux" cosim --fmu "$fmus/$name.fmu" --input "$input" --step "$step" --stop "$stop" \
     --output "$work/$name-linux.csv" >/dev/null
-  run_windows cosim --fmu "$fmus/$name.fmu" --input "$work/$input" --step "$step" --stop "$stop" \
+  run_windows cosim --fmu "$fmus/$name.fmu" --input "$input" --step "$step" --stop "$stop" \
     --output "$work/$name-windows.csv" >/dev/null
   check "cosim $name" "$work/$name-linux.csv" "$work/$name-windows.csv"
 }
