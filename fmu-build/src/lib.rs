@@ -3,6 +3,7 @@
 pub mod archive;
 pub mod docs;
 pub mod elf;
+pub mod macho;
 pub mod md;
 pub mod pe;
 pub mod platform;
