@@ -48,6 +48,18 @@ pub fn fmu_entries(inputs: &Inputs) -> Result<(String, Entries), String> {
     Ok((id, e))
 }
 
+/// `--binary PLATFORM=FILE`: the platform (a folder fmu-build knows), the file and its bytes,
+/// checked for that platform (format, CPU, exports).
+pub fn given_binary(arg: &str) -> Result<(&'static Platform, &str, Vec<u8>), String> {
+    let (folder, file) = arg
+        .split_once('=')
+        .ok_or("expected PLATFORM=FILE, e.g. darwin64=libterrafmu.dylib")?;
+    let platform = platform::by_folder(folder)?;
+    let bytes = std::fs::read(file).map_err(|e| format!("{file}: {e}"))?;
+    platform.check(&bytes)?;
+    Ok((platform, file, bytes))
+}
+
 /// Files of a directory (not recursive), sorted by name.
 pub fn read_dir_files(dir: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
     let mut out = Vec::new();

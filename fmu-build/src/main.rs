@@ -1,6 +1,7 @@
-//! `cargo run -p fmu-build --release [-- --no-build] [--out DIR]`: builds the release cdylib
-//! (`cargo build --release --lib -p terrafmu`, honouring CARGO_TARGET_DIR) and writes one
-//! `<modelIdentifier>.fmu` per `modelDescription/*.xml` into `target/fmu/`.
+//! `cargo run -p fmu-build --release [-- --no-build] [--out DIR] [--binary PLATFORM=FILE ...]`:
+//! builds the release cdylib (`cargo build --release --lib -p terrafmu`, honouring
+//! CARGO_TARGET_DIR) and writes one `<modelIdentifier>.fmu` per `modelDescription/*.xml` into
+//! `target/fmu/`.
 //!
 //! Other platforms: once a cross-build script has built its binary (`.ci/build-windows.sh`:
 //! `target/cross/x86_64-pc-windows-gnu/release/terrafmu.dll`; `.ci/build-aarch64.sh`:
@@ -8,9 +9,13 @@
 //! binary up to date too (the script with `lib`, an incremental cargo build) and packages it
 //! (`binaries/win64/<Id>.dll`, `binaries/aarch64-linux/<Id>.so`); a platform not built is
 //! left out, and one line says so. `--no-build` packages what is there as it is.
+//!
+//! `--binary PLATFORM=FILE` (repeatable) packages a binary built elsewhere — a macOS library
+//! as `darwin64`, which cannot be built here — as `binaries/PLATFORM/<Id>.<ext>`, after the
+//! same checks as the built ones (format, CPU, exports). A folder given so is not built here.
 
 use fmu_build::platform::{Platform, AARCH64_LINUX, LINUX64, WIN64};
-use fmu_build::{fmu_entries, read_dir_files, Inputs};
+use fmu_build::{fmu_entries, given_binary, read_dir_files, Inputs};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
@@ -74,9 +79,47 @@ fn cross_binary(
     Ok(Some(bytes))
 }
 
+struct Args {
+    no_build: bool,
+    out: Option<PathBuf>,
+    /// `--binary` files, read and checked.
+    given: Vec<(&'static Platform, Vec<u8>)>,
+}
+
+fn parse_args() -> Result<Args, String> {
+    let mut args = Args {
+        no_build: false,
+        out: None,
+        given: Vec::new(),
+    };
+    let mut words = std::env::args().skip(1);
+    while let Some(word) = words.next() {
+        match word.as_str() {
+            "--no-build" => args.no_build = true,
+            "--out" => args.out = Some(words.next().ok_or("--out needs a directory")?.into()),
+            "--binary" => {
+                let value = words.next().ok_or("--binary needs PLATFORM=FILE")?;
+                let (platform, file, bytes) =
+                    given_binary(&value).map_err(|e| format!("--binary {value}: {e}"))?;
+                if args.given.iter().any(|(p, _)| *p == platform) {
+                    return Err(format!("--binary {} is given twice", platform.folder));
+                }
+                println!("{}: {file} (--binary)", platform.folder);
+                args.given.push((platform, bytes));
+            }
+            other => {
+                return Err(format!(
+                    "unknown argument {other:?} (the options are --no-build, --out DIR, --binary PLATFORM=FILE)"
+                ))
+            }
+        }
+    }
+    Ok(args)
+}
+
 fn run() -> Result<(), String> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let no_build = args.iter().any(|a| a == "--no-build");
+    let args = parse_args()?;
+    let given = |platform: &Platform| args.given.iter().any(|(p, _)| *p == platform);
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .ok_or("fmu-build has no parent directory")?
@@ -85,29 +128,30 @@ fn run() -> Result<(), String> {
         .map(PathBuf::from)
         .map(|p| if p.is_relative() { root.join(p) } else { p })
         .unwrap_or_else(|| root.join("target"));
-    let out_dir = match args.iter().position(|a| a == "--out") {
-        Some(i) => PathBuf::from(args.get(i + 1).ok_or("--out needs a directory")?),
-        None => target.join("fmu"),
-    };
-    if !no_build {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let status = Command::new(cargo)
-            .current_dir(&root)
-            .args(["build", "--release", "--lib", "-p", "terrafmu"])
-            .status()
-            .map_err(|e| format!("cannot run cargo: {e}"))?;
-        if !status.success() {
-            return Err(format!("cargo build failed: {status}"));
+    let out_dir = args.out.clone().unwrap_or_else(|| target.join("fmu"));
+    let mut binaries = Vec::new();
+    if !given(&LINUX64) {
+        if !args.no_build {
+            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+            let status = Command::new(cargo)
+                .current_dir(&root)
+                .args(["build", "--release", "--lib", "-p", "terrafmu"])
+                .status()
+                .map_err(|e| format!("cannot run cargo: {e}"))?;
+            if !status.success() {
+                return Err(format!("cargo build failed: {status}"));
+            }
+        }
+        let so_path = target.join("release").join("libterrafmu.so");
+        let so = std::fs::read(&so_path).map_err(|e| format!("{}: {e}", so_path.display()))?;
+        binaries.push((&LINUX64, so));
+    }
+    for c in CROSS_BUILDS.iter().filter(|c| !given(c.platform)) {
+        if let Some(bytes) = cross_binary(c, &root, &target, args.no_build)? {
+            binaries.push((c.platform, bytes));
         }
     }
-    let mut cross = Vec::new();
-    for c in &CROSS_BUILDS {
-        if let Some(bytes) = cross_binary(c, &root, &target, no_build)? {
-            cross.push((c.platform, bytes));
-        }
-    }
-    let so_path = target.join("release").join("libterrafmu.so");
-    let binary = std::fs::read(&so_path).map_err(|e| format!("{}: {e}", so_path.display()))?;
+    binaries.extend(args.given);
     let resources = read_dir_files(&root.join("resources"))?;
     std::fs::create_dir_all(&out_dir).map_err(|e| format!("{}: {e}", out_dir.display()))?;
     let md_dir = root.join("modelDescription");
@@ -124,9 +168,7 @@ fn run() -> Result<(), String> {
         let (id, entries) = fmu_entries(&Inputs {
             model_description: &xml,
             model_text: text.as_deref(),
-            binaries: std::iter::once((&LINUX64, binary.as_slice()))
-                .chain(cross.iter().map(|(p, b)| (*p, b.as_slice())))
-                .collect(),
+            binaries: binaries.iter().map(|(p, b)| (*p, b.as_slice())).collect(),
             resources: resources.clone(),
         })
         .map_err(|e| format!("{}: {e}", xml_path.display()))?;

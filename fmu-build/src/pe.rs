@@ -13,7 +13,7 @@ fn coff_header(pe: &[u8]) -> Result<usize, String> {
     }
     let nt = u32_at(pe, 0x3C)? as usize;
     if pe.get(nt..nt + 4) != Some(b"PE\0\0") {
-        return Err("not a PE file".into());
+        return Err("an MZ file without a PE header".into());
     }
     Ok(nt + 4)
 }

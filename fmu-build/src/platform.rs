@@ -3,9 +3,12 @@
 //!
 //! FMI 2.0 names three 64-bit folders (linux64, win64, darwin64). It has none for ARM64
 //! Linux; that binary goes into `aarch64-linux`, the name FMI 3.0 gives the platform
-//! (`<arch>-<os>` tuples), which FMI 2 masters that do not know it simply skip.
+//! (`<arch>-<os>` tuples), which FMI 2 masters that do not know it simply skip. macOS has
+//! one folder for both of its CPUs: FMI 2 masters on Intel and on Apple silicon Macs alike
+//! load `darwin64`, so a universal library goes there, and FMI 3's `x86_64-darwin` and
+//! `aarch64-darwin` are not written.
 
-use crate::{elf, pe};
+use crate::{elf, macho, pe};
 
 /// The file format a platform's loader opens, with the CPU it must be built for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -14,6 +17,9 @@ pub enum Format {
     Elf { machine: u16 },
     /// A PE32+ DLL with this COFF `Machine`.
     Pe { machine: u16 },
+    /// A 64-bit Mach-O dynamic library or bundle for x86-64 or ARM64, thin or universal
+    /// (every slice is checked).
+    MachO,
 }
 
 #[derive(Debug, PartialEq, Eq)]
@@ -46,9 +52,59 @@ pub const AARCH64_LINUX: Platform = Platform {
         machine: elf::EM_AARCH64,
     },
 };
+pub const DARWIN64: Platform = Platform {
+    folder: "darwin64",
+    extension: "dylib",
+    format: Format::MachO,
+};
 
 /// Every platform folder fmu-build writes.
-pub const PLATFORMS: [&Platform; 3] = [&LINUX64, &WIN64, &AARCH64_LINUX];
+pub const PLATFORMS: [&Platform; 4] = [&LINUX64, &WIN64, &AARCH64_LINUX, &DARWIN64];
+
+/// FMI 3.0 names of platforms whose FMI 2.0 folder is another one.
+const FMI3_NAMES: [(&str, &str); 4] = [
+    ("x86_64-linux", "linux64"),
+    ("x86_64-windows", "win64"),
+    ("x86_64-darwin", "darwin64"),
+    ("aarch64-darwin", "darwin64"),
+];
+
+/// The platform of the folder `name`; a refusal says which names are known and, for an
+/// FMI 3.0 name, which FMI 2.0 folder holds that binary.
+pub fn by_folder(name: &str) -> Result<&'static Platform, String> {
+    if let Some(p) = PLATFORMS.iter().find(|p| p.folder == name) {
+        return Ok(p);
+    }
+    let known: Vec<&str> = PLATFORMS.iter().map(|p| p.folder).collect();
+    let hint = match FMI3_NAMES.iter().find(|(fmi3, _)| *fmi3 == name) {
+        Some((_, "darwin64")) => {
+            " (FMI 3.0's name; FMI 2.0 masters on Intel and Apple silicon Macs \
+             both load darwin64, so give one universal or thin library as darwin64)"
+                .to_string()
+        }
+        Some((_, fmi2)) => format!(" (FMI 3.0's name; FMI 2.0 masters load {fmi2})"),
+        None => String::new(),
+    };
+    Err(format!(
+        "unknown platform folder {name:?}{hint}: the folders are {}",
+        known.join(", ")
+    ))
+}
+
+/// What `binary` is, in a few words, for messages about a file of the wrong kind.
+fn what_it_is(binary: &[u8]) -> &'static str {
+    if binary.starts_with(b"\x7fELF") {
+        "an ELF file"
+    } else if binary.starts_with(b"MZ") {
+        "a PE (Windows) file"
+    } else if macho::is_universal(binary) {
+        "a universal Mach-O file"
+    } else if macho::is_macho(binary) {
+        "a Mach-O file"
+    } else {
+        "not a shared library format fmu-build reads"
+    }
+}
 
 fn cpu_name(format: Format) -> String {
     match format {
@@ -63,6 +119,36 @@ fn cpu_name(format: Format) -> String {
         } => "AArch64".into(),
         Format::Elf { machine } => format!("e_machine {machine}"),
         Format::Pe { machine } => format!("COFF machine {machine:#06x}"),
+        Format::MachO => "x86_64 or arm64".into(),
+    }
+}
+
+/// What a binary of `format` must be, as a message says it.
+fn wanted(format: Format) -> String {
+    let kind = match format {
+        Format::Elf { .. } => "ELF shared object",
+        Format::Pe { .. } => "PE DLL",
+        Format::MachO => "Mach-O library (thin or universal)",
+    };
+    format!("an {} {kind}", cpu_name(format))
+}
+
+/// What a reader's refusal adds to "needs X, this is Y": nothing when it only says the file is
+/// of another format (Y says which), else the reason in brackets.
+fn detail(reader_error: &str) -> String {
+    if reader_error.starts_with("not a") {
+        String::new()
+    } else {
+        format!(" ({reader_error})")
+    }
+}
+
+/// `Err` naming the functions in `missing` (of `whose` binary), if there are any.
+fn refuse_missing(whose: String, missing: Vec<&str>) -> Result<(), String> {
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("{whose} does not export {}", missing.join(", ")))
     }
 }
 
@@ -75,35 +161,59 @@ impl Platform {
     /// Refuses a binary of another file format or CPU than this folder's, or one that does
     /// not export every FMI 2.0 Co-Simulation function (naming the missing ones).
     pub fn check(&self, binary: &[u8]) -> Result<(), String> {
-        type Missing = fn(&[u8]) -> Result<Vec<&'static str>, String>;
-        let (kind, found, missing): (_, _, Missing) = match self.format {
-            Format::Elf { .. } => (
-                "ELF shared object",
-                elf::machine(binary).map(|machine| Format::Elf { machine }),
-                elf::missing_fmi2_functions,
-            ),
-            Format::Pe { .. } => (
-                "PE DLL",
-                pe::machine(binary).map(|machine| Format::Pe { machine }),
-                pe::missing_fmi2_functions,
-            ),
+        let folder = self.folder;
+        let wrong_kind = |detail: String| {
+            format!(
+                "{folder}: needs {}, this is {}{detail}",
+                wanted(self.format),
+                what_it_is(binary)
+            )
         };
-        let wanted = format!("{} {kind}", cpu_name(self.format));
-        let found = found.map_err(|e| format!("{}: needs an {wanted}: {e}", self.folder))?;
-        if found != self.format {
-            return Err(format!(
-                "{}: needs an {wanted}, this one is for {}",
-                self.folder,
-                cpu_name(found)
-            ));
+        let found = match self.format {
+            Format::Elf { .. } => elf::machine(binary).map(|machine| Format::Elf { machine }),
+            Format::Pe { .. } => pe::machine(binary).map(|machine| Format::Pe { machine }),
+            Format::MachO => return self.check_macho(binary),
         }
-        let missing = missing(binary).map_err(|e| format!("{}: {e}", self.folder))?;
-        if !missing.is_empty() {
-            return Err(format!(
-                "{}: the binary does not export {}",
-                self.folder,
-                missing.join(", ")
-            ));
+        .map_err(|e| wrong_kind(detail(&e)))?;
+        if found != self.format {
+            return Err(wrong_kind(format!(" for {}", cpu_name(found))));
+        }
+        let missing = match self.format {
+            Format::Pe { .. } => pe::missing_fmi2_functions(binary),
+            _ => elf::missing_fmi2_functions(binary),
+        }
+        .map_err(|e| format!("{folder}: {e}"))?;
+        refuse_missing(format!("{folder}: the binary"), missing)
+    }
+
+    fn check_macho(&self, binary: &[u8]) -> Result<(), String> {
+        let folder = self.folder;
+        let slices = macho::slices(binary).map_err(|e| {
+            format!(
+                "{folder}: needs {}, this is {}{}",
+                wanted(self.format),
+                what_it_is(binary),
+                detail(&e)
+            )
+        })?;
+        for slice in &slices {
+            let cpu = macho::cpu_name(slice.cpu);
+            if ![macho::CPU_TYPE_X86_64, macho::CPU_TYPE_ARM64].contains(&slice.cpu) {
+                return Err(format!(
+                    "{folder}: needs {}, this has a {cpu} slice",
+                    wanted(self.format)
+                ));
+            }
+            if ![macho::MH_DYLIB, macho::MH_BUNDLE].contains(&slice.file_type) {
+                return Err(format!(
+                    "{folder}: the {cpu} slice is Mach-O file type {}, not a dynamic library (6) or bundle (8)",
+                    slice.file_type
+                ));
+            }
+            refuse_missing(
+                format!("{folder}: the {cpu} slice"),
+                elf::missing_among(&slice.functions),
+            )?;
         }
         Ok(())
     }
