@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 #[derive(Args, Debug)]
 pub struct CosimArgs {
-    /// The FMU to run (FMI 2.0 Co-Simulation, with a binary for this master's platform: linux64, win64 or aarch64-linux)
+    /// The FMU to run (FMI 2.0 Co-Simulation, with a binary for this master's platform: linux64, win64, aarch64-linux or darwin64)
     #[arg(long)]
     fmu: PathBuf,
     /// CSV of inputs: a `time` column (s) then one column per input variable, by name

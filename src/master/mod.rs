@@ -3,7 +3,7 @@
 //! It speaks only the FMI C ABI (it never imports the export layer in `crate::fmi2`), so it
 //! runs any vendor's FMU: [`Fmu::load`] unzips the archive into a private temporary directory,
 //! parses `modelDescription.xml`, loads its platform's binary (`binaries/linux64/<modelIdentifier>.so`
-//! on x86-64 Linux; `win64`, `aarch64-linux` elsewhere) and resolves the FMI functions; [`Instance`] is a safe handle on one `fmi2Component` (freed on drop);
+//! on x86-64 Linux; `win64`, `aarch64-linux`, `darwin64` elsewhere) and resolves the FMI functions; [`Instance`] is a safe handle on one `fmi2Component` (freed on drop);
 //! [`cosim`] runs a fixed-step co-simulation with inputs from a CSV and writes outputs to CSV;
 //! [`system`] runs an SSP system of FMUs. Both stream their rows to an [`output::RowSink`].
 

@@ -96,12 +96,15 @@ fn is_other_platforms_binary(relative: &Path) -> bool {
 }
 
 /// The platform folders this master knows, by the `(OS, ARCH)` of `std::env::consts`:
-/// FMI 2.0's own folders, and FMI 3.0's name for ARM64 Linux, for which FMI 2.0 has none
-/// (fmu-build packages that binary there).
-const PLATFORM_FOLDERS: [(&str, &str, &str); 3] = [
+/// FMI 2.0's own folders (one, `darwin64`, for both Mac CPUs: a universal library serves
+/// either), and FMI 3.0's name for ARM64 Linux, for which FMI 2.0 has none (fmu-build
+/// packages that binary there).
+const PLATFORM_FOLDERS: [(&str, &str, &str); 5] = [
     ("linux", "x86_64", "linux64"),
     ("windows", "x86_64", "win64"),
     ("linux", "aarch64", "aarch64-linux"),
+    ("macos", "x86_64", "darwin64"),
+    ("macos", "aarch64", "darwin64"),
 ];
 
 /// The folder of `binaries/` for a master built for `os` and `arch`.

@@ -42,6 +42,7 @@ fn only_this_platforms_binaries_are_unpacked() {
         "binaries/linux64/M.so".into(),
         "binaries/win64/M.dll".into(),
         "binaries/aarch64-linux/M.so".into(),
+        "binaries/darwin64/M.dylib".into(),
         "binaries/README".into(),
         "resources/r.txt".into(),
     ] {
@@ -56,7 +57,7 @@ fn only_this_platforms_binaries_are_unpacked() {
     assert!(into.join("binaries/README").is_file());
     assert!(into.join("resources/r.txt").is_file());
     assert!(!into.join("binaries/other64").exists());
-    for folder in ["linux64", "win64", "aarch64-linux"] {
+    for folder in ["linux64", "win64", "aarch64-linux", "darwin64"] {
         if folder != own {
             assert!(!into.join("binaries").join(folder).exists(), "{folder}");
         }
@@ -167,27 +168,42 @@ fn each_platform_has_its_folder_and_the_others_are_refused_listing_them() {
     assert_eq!(folder_for("linux", "x86_64").unwrap(), "linux64");
     assert_eq!(folder_for("windows", "x86_64").unwrap(), "win64");
     assert_eq!(folder_for("linux", "aarch64").unwrap(), "aarch64-linux");
+    assert_eq!(folder_for("macos", "x86_64").unwrap(), "darwin64");
+    assert_eq!(folder_for("macos", "aarch64").unwrap(), "darwin64");
     let e = folder_for("linux", "riscv64").unwrap_err();
     assert!(matches!(e, MasterError::NoBinary(_)), "{e}");
     let message = e.to_string();
-    for part in ["riscv64 linux", "linux64", "win64", "aarch64-linux"] {
+    for part in [
+        "riscv64 linux",
+        "linux64",
+        "win64",
+        "aarch64-linux",
+        "darwin64",
+    ] {
         assert!(message.contains(part), "{part} not in {message}");
     }
     #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
     assert_eq!(super::archive::platform_folder().unwrap(), "linux64");
     #[cfg(all(target_os = "linux", target_arch = "aarch64"))]
     assert_eq!(super::archive::platform_folder().unwrap(), "aarch64-linux");
+    #[cfg(target_os = "macos")]
+    assert_eq!(super::archive::platform_folder().unwrap(), "darwin64");
 }
 
 #[test]
 fn an_archive_with_only_other_platforms_binaries_is_refused_naming_this_ones() {
     let own = super::archive::platform_folder().unwrap();
-    let others: Vec<String> = ["linux64/M.so", "win64/M.dll", "aarch64-linux/M.so"]
-        .iter()
-        .filter(|f| !f.starts_with(&format!("{own}/")))
-        .map(|f| format!("binaries/{f}"))
-        .collect();
-    assert_eq!(others.len(), 2);
+    let others: Vec<String> = [
+        "linux64/M.so",
+        "win64/M.dll",
+        "aarch64-linux/M.so",
+        "darwin64/M.dylib",
+    ]
+    .iter()
+    .filter(|f| !f.starts_with(&format!("{own}/")))
+    .map(|f| format!("binaries/{f}"))
+    .collect();
+    assert_eq!(others.len(), 3);
     let mut entries = vec![("modelDescription.xml", MD)];
     entries.extend(others.iter().map(|f| (f.as_str(), "x")));
     let e = load_err(&entries);
