@@ -162,13 +162,7 @@ impl Platform {
     /// not export every FMI 2.0 Co-Simulation function (naming the missing ones).
     pub fn check(&self, binary: &[u8]) -> Result<(), String> {
         let folder = self.folder;
-        let wrong_kind = |detail: String| {
-            format!(
-                "{folder}: needs {}, this is {}{detail}",
-                wanted(self.format),
-                what_it_is(binary)
-            )
-        };
+        let wrong_kind = |detail: String| self.wrong_kind(binary, &detail);
         let found = match self.format {
             Format::Elf { .. } => elf::machine(binary).map(|machine| Format::Elf { machine }),
             Format::Pe { .. } => pe::machine(binary).map(|machine| Format::Pe { machine }),
@@ -186,16 +180,19 @@ impl Platform {
         refuse_missing(format!("{folder}: the binary"), missing)
     }
 
+    /// "<folder>: needs <what it must be>, this is <what it is><detail>"
+    fn wrong_kind(&self, binary: &[u8], detail: &str) -> String {
+        format!(
+            "{}: needs {}, this is {}{detail}",
+            self.folder,
+            wanted(self.format),
+            what_it_is(binary)
+        )
+    }
+
     fn check_macho(&self, binary: &[u8]) -> Result<(), String> {
         let folder = self.folder;
-        let slices = macho::slices(binary).map_err(|e| {
-            format!(
-                "{folder}: needs {}, this is {}{}",
-                wanted(self.format),
-                what_it_is(binary),
-                detail(&e)
-            )
-        })?;
+        let slices = macho::slices(binary).map_err(|e| self.wrong_kind(binary, &detail(&e)))?;
         for slice in &slices {
             let cpu = macho::cpu_name(slice.cpu);
             if ![macho::CPU_TYPE_X86_64, macho::CPU_TYPE_ARM64].contains(&slice.cpu) {
