@@ -4,19 +4,22 @@ pub mod archive;
 pub mod docs;
 pub mod elf;
 pub mod fmi3;
+pub mod macho;
 pub mod md;
 pub mod pe;
+pub mod platform;
 
 use archive::Entries;
+use platform::Platform;
 use std::path::Path;
 
 /// Everything that goes into one `.fmu`, read from the repository.
 pub struct Inputs<'a> {
     pub model_description: &'a str,
     pub model_text: Option<&'a str>,
-    pub binary_linux64: &'a [u8],
-    /// The same library built for Windows x86-64, when there is one.
-    pub binary_win64: Option<&'a [u8]>,
+    /// The library built for each platform folder (linux64 from the Linux build, the others
+    /// where they were built too), in the order they are checked.
+    pub binaries: Vec<(&'static Platform, &'a [u8])>,
     /// (file name, bytes) of `resources/`
     pub resources: Vec<(String, Vec<u8>)>,
 }
@@ -26,55 +29,6 @@ pub struct Inputs<'a> {
 pub enum Standard {
     Fmi2,
     Fmi3,
-}
-
-/// Where one platform's binary goes in each standard's archive.
-pub struct Platform {
-    /// The folder under `binaries/` of an FMI 2.0 archive.
-    pub fmi2: &'static str,
-    /// The platform tuple of FMI 3.0 (`<arch>-<sys>`), the folder of an FMI 3.0 archive.
-    pub fmi3: &'static str,
-    pub extension: &'static str,
-    /// The exports a binary of this platform must have, per standard.
-    pub missing: fn(&[u8], Standard) -> Result<Vec<&'static str>, String>,
-}
-
-fn missing_elf(b: &[u8], s: Standard) -> Result<Vec<&'static str>, String> {
-    match s {
-        Standard::Fmi2 => elf::missing_fmi2_functions(b),
-        Standard::Fmi3 => elf::missing_fmi3_functions(b),
-    }
-}
-
-fn missing_pe(b: &[u8], s: Standard) -> Result<Vec<&'static str>, String> {
-    match s {
-        Standard::Fmi2 => pe::missing_fmi2_functions(b),
-        Standard::Fmi3 => pe::missing_fmi3_functions(b),
-    }
-}
-
-pub const LINUX_X86_64: Platform = Platform {
-    fmi2: "linux64",
-    fmi3: "x86_64-linux",
-    extension: "so",
-    missing: missing_elf,
-};
-pub const WINDOWS_X86_64: Platform = Platform {
-    fmi2: "win64",
-    fmi3: "x86_64-windows",
-    extension: "dll",
-    missing: missing_pe,
-};
-
-impl Inputs<'_> {
-    /// Every binary with its platform: one row per platform the inputs carry.
-    pub fn binaries(&self) -> Vec<(&'static Platform, &[u8])> {
-        let mut out = vec![(&LINUX_X86_64, self.binary_linux64)];
-        if let Some(dll) = self.binary_win64 {
-            out.push((&WINDOWS_X86_64, dll));
-        }
-        out
-    }
 }
 
 /// The archive entries of one FMU (pure: no I/O, so reproducibility is testable).
@@ -93,29 +47,20 @@ fn entries(inputs: &Inputs, standard: Standard) -> Result<(String, Entries), Str
     let md = md::parse(inputs.model_description)?;
     let id = md.model_identifier.clone();
     let mut e = Entries::new();
+    for (platform, binary) in &inputs.binaries {
+        let Some(entry) = platform.entry(&id, standard) else {
+            continue;
+        };
+        platform.check_for(binary, standard)?;
+        if e.insert(entry, binary.to_vec()).is_some() {
+            return Err(format!("two binaries for {}", platform.folder));
+        }
+    }
     let xml = match standard {
         Standard::Fmi2 => inputs.model_description.to_string(),
         Standard::Fmi3 => fmi3::model_description(inputs.model_description)?,
     };
     e.insert("modelDescription.xml".into(), xml.into_bytes());
-    for (platform, bytes) in inputs.binaries() {
-        let missing = (platform.missing)(bytes, standard)
-            .map_err(|e| format!("{} binary: {e}", platform.fmi3))?;
-        let dir = match standard {
-            Standard::Fmi2 => platform.fmi2,
-            Standard::Fmi3 => platform.fmi3,
-        };
-        if !missing.is_empty() {
-            return Err(format!(
-                "the {dir} binary does not export {}",
-                missing.join(", ")
-            ));
-        }
-        e.insert(
-            format!("binaries/{dir}/{id}.{}", platform.extension),
-            bytes.to_vec(),
-        );
-    }
     for (name, bytes) in &inputs.resources {
         e.insert(format!("resources/{name}"), bytes.clone());
     }
@@ -124,6 +69,18 @@ fn entries(inputs: &Inputs, standard: Standard) -> Result<(String, Entries), Str
         docs::index_html(&md, inputs.model_text).into_bytes(),
     );
     Ok((id, e))
+}
+
+/// `--binary PLATFORM=FILE`: the platform (a folder fmu-build knows), the file and its bytes,
+/// checked for that platform (format, CPU, exports).
+pub fn given_binary(arg: &str) -> Result<(&'static Platform, &str, Vec<u8>), String> {
+    let (folder, file) = arg
+        .split_once('=')
+        .ok_or("expected PLATFORM=FILE, e.g. darwin64=libterrafmu.dylib")?;
+    let platform = platform::by_folder(folder)?;
+    let bytes = std::fs::read(file).map_err(|e| format!("{file}: {e}"))?;
+    platform.check(&bytes)?;
+    Ok((platform, file, bytes))
 }
 
 /// Files of a directory (not recursive), sorted by name.
