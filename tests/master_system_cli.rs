@@ -4,62 +4,10 @@
 
 mod probe_fmu;
 
-use probe_fmu::{assert_cli_error, assert_ok, column, numbers, read_csv, terrafmu, Probe};
+use probe_fmu::{
+    assert_cli_error, assert_ok, column, numbers, read_csv, ssd, terrafmu, Con, Param, Probe,
+};
 use std::path::PathBuf;
-
-/// One `ssd:Connection`: (start element, start connector, end element, end connector).
-type Con<'a> = (&'a str, &'a str, &'a str, &'a str);
-
-/// One inline parameter: (name, SSV type, value).
-type Param<'a> = (&'a str, &'a str, &'a str);
-
-/// One component: (name, FMU source, parameters).
-type Comp<'a> = (&'a str, &'a str, &'a [Param<'a>]);
-
-/// A `SystemStructure.ssd` of components (name, FMU source, inline parameters as
-/// (name, SSV type, value)) and connections, with the given default stop time and step.
-fn ssd(components: &[Comp], connections: &[Con], stop: f64, step: f64) -> String {
-    let mut s = String::from(
-        r#"<?xml version="1.0" encoding="UTF-8"?>
-<ssd:SystemStructureDescription version="1.0" name="probes"
-  xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
-  xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
-  xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"
-  xmlns:osp="http://opensimulationplatform.com/SSP/OSPAnnotations">
-  <ssd:System name="probes"><ssd:Elements>
-"#,
-    );
-    for (name, source, params) in components {
-        s += &format!(
-            "<ssd:Component name=\"{name}\" source=\"{source}\" type=\"application/x-fmu-sharedlibrary\">"
-        );
-        if !params.is_empty() {
-            s += "<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version=\"1.0\" name=\"p\"><ssv:Parameters>";
-            for (p, ty, v) in *params {
-                s += &format!(
-                    "<ssv:Parameter name=\"{p}\"><ssv:{ty} value=\"{v}\"/></ssv:Parameter>"
-                );
-            }
-            s += "</ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>";
-        }
-        s += "</ssd:Component>\n";
-    }
-    s += "</ssd:Elements><ssd:Connections>\n";
-    for (a, b, c, d) in connections {
-        s += &format!(
-            "<ssd:Connection startElement=\"{a}\" startConnector=\"{b}\" endElement=\"{c}\" endConnector=\"{d}\"/>\n"
-        );
-    }
-    s += &format!(
-        r#"</ssd:Connections></ssd:System>
-  <ssd:DefaultExperiment startTime="0" stopTime="{stop:?}"><ssd:Annotations>
-    <ssc:Annotation type="com.opensimulationplatform"><osp:Algorithm><osp:FixedStepAlgorithm baseStepSize="{step:?}"/></osp:Algorithm></ssc:Annotation>
-  </ssd:Annotations></ssd:DefaultExperiment>
-</ssd:SystemStructureDescription>
-"#
-    );
-    s
-}
 
 /// Every type from `src` into `dst`: t → u_c, counter → i_in, odd → b_in, label → s_in.
 const TYPED: [Con; 4] = [

@@ -1,12 +1,15 @@
-//! `terrafmu cosim`: fixed-step co-simulation of any FMI 2.0 CS FMU through our master.
+//! `terrafmu cosim`: fixed-step co-simulation of any FMI 2.0 or FMI 3.0 CS FMU through our
+//! master.
 
-use crate::master::{cosim, CosimConfig, CsvFile, Fmu, InputTable, InstanceOptions, Interpolation};
+use crate::master::{
+    cosim, AnyFmu, CosimConfig, CsvFile, InputTable, InstanceOptions, Interpolation,
+};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
 #[derive(Args, Debug)]
 pub struct CosimArgs {
-    /// The FMU to run (FMI 2.0 Co-Simulation, binary for linux64)
+    /// The FMU to run (FMI 2.0 or 3.0 Co-Simulation, with a binary for this platform)
     #[arg(long)]
     fmu: PathBuf,
     /// CSV of inputs: a `time` column (s) then one column per input variable, by name
@@ -46,7 +49,7 @@ enum InterpolationArg {
 }
 
 pub fn run(args: CosimArgs) -> Result<(), String> {
-    let fmu = Fmu::load(&args.fmu).map_err(|e| e.to_string())?;
+    let fmu = AnyFmu::load(&args.fmu).map_err(|e| e.to_string())?;
     let inputs = match &args.input {
         Some(p) => Some(InputTable::from_csv_path(p).map_err(|e| e.to_string())?),
         None => None,
@@ -90,7 +93,10 @@ pub fn run(args: CosimArgs) -> Result<(), String> {
         ));
     }
     if let Some(t) = outcome.ended_by_fmu {
-        println!("the FMU ended the simulation at t = {t} (fmi2Terminated)");
+        println!(
+            "the FMU ended the simulation at t = {t} ({})",
+            fmu.version().end_flag()
+        );
     }
     Ok(())
 }

@@ -32,7 +32,7 @@ enum Command {
     Batch(batch::BatchArgs),
     /// SSP systems of our FMUs: export a scenario, run a system in our master
     System(system::SystemCmd),
-    /// Fixed-step co-simulation of an FMI 2.0 CS FMU with CSV inputs and outputs
+    /// Fixed-step co-simulation of an FMI 2.0 or 3.0 CS FMU with CSV inputs and outputs
     Cosim(cosim::CosimArgs),
     /// One wheel–soil evaluation (load- or angle-driven)
     Wheel(wheel::WheelCmd),

@@ -108,9 +108,10 @@ pub fn run(cmd: SystemCmd) -> Result<(), String> {
                 outcome.end_time - sys.start_time,
                 wall
             );
-            if let Some(c) = outcome.ended_by {
+            if let (Some(c), Some(version)) = (outcome.ended_by, outcome.ended_by_version) {
                 println!(
-                    "{c} ended the simulation (fmi2Terminated); the run ends at t = {}",
+                    "{c} ended the simulation ({}); the run ends at t = {}",
+                    version.end_flag(),
                     outcome.end_time
                 );
             }

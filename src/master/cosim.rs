@@ -1,9 +1,10 @@
 //! Fixed-step co-simulation of one FMU with inputs from a CSV table.
 //!
-//! Algorithm: instantiate → `fmi2SetupExperiment(start, stop)` → set parameters (state
-//! Instantiated) → `fmi2EnterInitializationMode` → set inputs at `start` →
-//! `fmi2ExitInitializationMode` → record outputs at `start` → for k = 0…n−1: set inputs at
-//! t_k, `fmi2DoStep(t_k, h_k)`, record outputs at t_{k+1} → `fmi2Terminate`.
+//! Algorithm (FMI 2.0 names; [`AnyInstance`](super::AnyInstance) maps them to FMI 3.0):
+//! instantiate → `fmi2SetupExperiment(start, stop)` → set parameters (state Instantiated) →
+//! `fmi2EnterInitializationMode` → set inputs at `start` → `fmi2ExitInitializationMode` →
+//! record outputs at `start` → for k = 0…n−1: set inputs at t_k, `fmi2DoStep(t_k, h_k)`,
+//! record outputs at t_{k+1} → `fmi2Terminate`.
 //!
 //! The grid is [`Grid`]: t_k = start + k·h, h_k = h except a last, shorter step that ends
 //! exactly at `stop`, at most [`MAX_STEPS`](super::stepping::MAX_STEPS) steps. Inputs are
@@ -15,17 +16,17 @@
 //! the last value. Where two rows share a time (a jump), the later row applies from that
 //! time on.
 //!
-//! A step that returns `fmi2Discard` with `fmi2Terminated = true` ends the run normally at
-//! the FMU's `fmi2LastSuccessfulTime` (recorded when it is past the last point); any other
-//! Discard stops the run with the rows so far and a message naming the time.
+//! A step that returns `fmi2Discard` with `fmi2Terminated = true` (FMI 3.0:
+//! `terminateSimulation = true`) ends the run normally at the FMU's last successful time
+//! (recorded when it is past the last point); any other Discard stops the run with the rows
+//! so far and a message naming the time.
 //!
 //! Rows go to a [`RowSink`] as they are produced ([`run_to`]); [`run`] collects them.
 
-use super::fmu::{Fmu, InstanceOptions, Value};
 use super::model_description::{Causality, ModelDescription, Variability, VariableType};
 use super::output::{CsvFile, RowSink};
-use super::stepping::{reached, step_end, Grid, StepEnd};
-use super::{Instance, LogRecord, MasterError};
+use super::stepping::{reached, Grid, StepEnd};
+use super::{AnyFmu, AnyInstance, InstanceOptions, LogRecord, MasterError, Value};
 use std::path::Path;
 
 /// How continuous Real inputs are evaluated between the rows of the input table (every other
@@ -154,7 +155,7 @@ impl InputTable {
                     v.causality
                 )));
             }
-            let kind = v.variable_type().unwrap_or(VariableType::Real);
+            let kind = v.exchange_type()?;
             let mut values = Vec::with_capacity(self.times.len());
             for (cell, line) in self.cells[j].iter().zip(&self.lines) {
                 values.push(Value::parse(kind, cell).map_err(|e| {
@@ -170,6 +171,7 @@ impl InputTable {
                 && interpolation == Interpolation::Linear;
             signals.push(Signal {
                 vr: v.value_reference,
+                kind,
                 values,
                 linear,
             });
@@ -182,6 +184,7 @@ impl InputTable {
 /// is interpolated linearly.
 struct Signal {
     vr: u32,
+    kind: VariableType,
     values: Vec<Value>,
     linear: bool,
 }
@@ -302,9 +305,10 @@ impl CosimResult {
     }
 }
 
-/// Runs the co-simulation described by `config` and collects the rows.
+/// Runs the co-simulation described by `config` and collects the rows. `fmu` is an
+/// [`AnyFmu`] or a reference to a [`Fmu`](super::Fmu) or [`Fmu3`](super::Fmu3).
 pub fn run(
-    fmu: &Fmu,
+    fmu: impl Into<AnyFmu>,
     inputs: Option<&InputTable>,
     config: &CosimConfig,
 ) -> Result<CosimResult, MasterError> {
@@ -324,7 +328,7 @@ pub fn run(
 
 /// Reads the recorded variables (value reference, type) into `row`.
 fn read_row(
-    instance: &Instance,
+    instance: &AnyInstance,
     recorded: &[(u32, VariableType)],
     row: &mut Vec<Value>,
 ) -> Result<(), MasterError> {
@@ -340,11 +344,12 @@ fn read_row(
 /// the input columns and cells, the recorded names) is checked before the sink sees
 /// anything.
 pub fn run_to(
-    fmu: &Fmu,
+    fmu: impl Into<AnyFmu>,
     inputs: Option<&InputTable>,
     config: &CosimConfig,
     sink: &mut dyn RowSink,
 ) -> Result<CosimOutcome, MasterError> {
+    let fmu: AnyFmu = fmu.into();
     let grid = Grid::new(config.start_time, config.stop_time, config.step_size)?;
     let md = fmu.model_description();
     let cs = md
@@ -361,13 +366,16 @@ pub fn run_to(
         let v = md
             .variable(name)
             .ok_or_else(|| MasterError::UnknownVariable(name.clone()))?;
-        let kind = v.variable_type().unwrap_or(VariableType::Real);
+        let kind = v.exchange_type()?;
         let value = Value::parse(kind, text)
             .map_err(|e| MasterError::InvalidArgument(format!("--param {name}: {e}")))?;
         parameters.push((name, value));
     }
+    // By default every output the master exchanges (an FMI 3.0 output of another type or
+    // shape can only be left out).
     let names: Vec<String> = if config.record.is_empty() {
         md.variables_with(Causality::Output)
+            .filter(|v| v.variable_type().is_some())
             .map(|v| v.name.clone())
             .collect()
     } else {
@@ -378,10 +386,7 @@ pub fn run_to(
         let v = md
             .variable(name)
             .ok_or_else(|| MasterError::UnknownVariable(name.clone()))?;
-        recorded.push((
-            v.value_reference,
-            v.variable_type().unwrap_or(VariableType::Real),
-        ));
+        recorded.push((v.value_reference, v.exchange_type()?));
     }
 
     let instance = fmu.instantiate(&md.model_name, config.instance)?;
@@ -393,13 +398,7 @@ pub fn run_to(
     let times = inputs.map_or(&[][..], |t| &t.times[..]);
     let apply_inputs = |t: f64| -> Result<(), MasterError> {
         for s in &signals {
-            let vr = [s.vr];
-            match s.at(times, t) {
-                Value::Real(x) => instance.set_real(&vr, &[x])?,
-                Value::Integer(i) => instance.set_integer(&vr, &[i])?,
-                Value::Boolean(b) => instance.set_boolean(&vr, &[b])?,
-                Value::String(text) => instance.set_string(&vr, &[text.as_str()])?,
-            };
+            instance.set_value_of(s.vr, s.kind, &s.at(times, t))?;
         }
         Ok(())
     };
@@ -415,8 +414,7 @@ pub fn run_to(
     for k in 0..grid.steps {
         let (t, h, t_next) = (grid.time(k), grid.step_size(k), grid.time(k + 1));
         apply_inputs(t)?;
-        let status = instance.do_step(t, h, true)?;
-        match step_end(&instance, status, t, h)? {
+        match instance.step(t, h)? {
             StepEnd::Done => {
                 read_row(&instance, &recorded, &mut row)?;
                 sink.row(t_next, &row)?;

@@ -142,6 +142,78 @@ pub struct Fmi2Api {
 /// Names of the functions that are missing from a library (for the error message).
 pub struct MissingSymbols(pub Vec<&'static str>);
 
+/// Looks functions up in a library by name, collecting the required ones that are missing.
+pub(crate) struct Symbols<'l> {
+    lib: &'l Library,
+    missing: Vec<&'static str>,
+}
+
+impl<'l> Symbols<'l> {
+    pub fn new(lib: &'l Library) -> Self {
+        Symbols {
+            lib,
+            missing: Vec::new(),
+        }
+    }
+
+    /// The function `name` as the pointer type `F`, or `None` if the library lacks it.
+    ///
+    /// # Safety
+    /// `F` must be the function pointer type the symbol has.
+    pub unsafe fn optional<F: Copy>(&self, name: &'static str) -> Option<F> {
+        assert_eq!(
+            std::mem::size_of::<F>(),
+            std::mem::size_of::<*const c_void>()
+        );
+        let p = *self.lib.get::<*const c_void>(name.as_bytes()).ok()?;
+        (!p.is_null()).then(|| std::mem::transmute_copy::<*const c_void, F>(&p))
+    }
+
+    /// As [`Symbols::optional`], noting the name when it is missing.
+    ///
+    /// # Safety
+    /// As [`Symbols::optional`].
+    pub unsafe fn required<F: Copy>(&mut self, name: &'static str) -> Option<F> {
+        let f = self.optional(name);
+        if f.is_none() {
+            self.missing.push(name);
+        }
+        f
+    }
+
+    /// Whether every required function was found.
+    pub fn complete(&self) -> Result<(), MissingSymbols> {
+        if self.missing.is_empty() {
+            Ok(())
+        } else {
+            Err(MissingSymbols(self.missing.clone()))
+        }
+    }
+}
+
+/// Opens an FMU's shared library. RTLD_NOW surfaces missing dependencies at load rather than
+/// at the first call; RTLD_LOCAL keeps the `fmi2*`/`fmi3*` symbols of several FMUs in one
+/// process apart.
+///
+/// # Safety
+/// Loading runs the library's initialisers.
+#[cfg(unix)]
+pub(crate) unsafe fn open_library(path: &std::path::Path) -> Result<Library, libloading::Error> {
+    use libloading::os::unix::{Library as Unix, RTLD_LOCAL, RTLD_NOW};
+    Unix::open(Some(path), RTLD_NOW | RTLD_LOCAL).map(Into::into)
+}
+
+/// LOAD_WITH_ALTERED_SEARCH_PATH resolves the binary's own dependencies from its folder
+/// first, as FMI expects for DLLs shipped beside the model's.
+///
+/// # Safety
+/// Loading runs the library's initialisers.
+#[cfg(windows)]
+pub(crate) unsafe fn open_library(path: &std::path::Path) -> Result<Library, libloading::Error> {
+    use libloading::os::windows::{Library as Windows, LOAD_WITH_ALTERED_SEARCH_PATH};
+    Windows::load_with_flags(path, LOAD_WITH_ALTERED_SEARCH_PATH).map(Into::into)
+}
+
 impl Fmi2Api {
     /// Resolves every function.
     ///
@@ -149,25 +221,15 @@ impl Fmi2Api {
     /// The library must be an FMI 2.0 binary: the symbols are trusted to have the standard's
     /// signatures. The returned pointers are valid only while `lib` is loaded.
     pub unsafe fn load(lib: &Library) -> Result<Self, MissingSymbols> {
-        let mut missing = Vec::new();
+        let mut symbols = Symbols::new(lib);
         macro_rules! opt {
             ($name:literal) => {
-                lib.get::<*const c_void>(concat!($name, "\0").as_bytes())
-                    .ok()
-                    .map(|s| *s)
-                    .filter(|p| !p.is_null())
-                    .map(|p| std::mem::transmute::<*const c_void, _>(p))
+                symbols.optional($name)
             };
         }
         macro_rules! req {
             ($name:literal) => {
-                match opt!($name) {
-                    Some(f) => Some(f),
-                    None => {
-                        missing.push($name);
-                        None
-                    }
-                }
+                symbols.required($name)
             };
         }
         let get_types_platform = req!("fmi2GetTypesPlatform");
@@ -189,9 +251,7 @@ impl Fmi2Api {
         let set_boolean = req!("fmi2SetBoolean");
         let set_string = req!("fmi2SetString");
         let do_step = req!("fmi2DoStep");
-        if !missing.is_empty() {
-            return Err(MissingSymbols(missing));
-        }
+        symbols.complete()?;
         Ok(Fmi2Api {
             get_types_platform: get_types_platform.unwrap(),
             get_version: get_version.unwrap(),

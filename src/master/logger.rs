@@ -1,5 +1,7 @@
-//! Receiving FMU log messages: the C shim (`csrc/logger_shim.c`) formats the variadic call
-//! and forwards the text here, through the `componentEnvironment` pointer of the instance.
+//! Receiving FMU log messages. FMI 2.0: the C shim (`csrc/logger_shim.c`) formats the
+//! variadic call and forwards the text here, through the `componentEnvironment` pointer of
+//! the instance. FMI 3.0: the FMU passes the finished text to [`fmi3_log_message`] with the
+//! `instanceEnvironment` pointer.
 
 use super::ffi::Fmi2Status;
 use std::ffi::{c_char, c_int, CStr};
@@ -8,7 +10,11 @@ use std::sync::Mutex;
 /// One message an FMU sent to the logger callback.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LogRecord {
+    /// FMI 2.0: as the FMU passes it; FMI 3.0 (whose callback has none): the name the
+    /// instance was created with.
     pub instance_name: String,
+    /// The message's status; an `fmi3Status` is given as the `fmi2Status` of the same name
+    /// and value (OK … Fatal).
     pub status: Option<Fmi2Status>,
     pub category: String,
     pub message: String,
@@ -43,6 +49,8 @@ pub struct LogEnvironment {
     forward: ForwardFn,
     records: Mutex<Vec<LogRecord>>,
     echo_to_stderr: bool,
+    /// The instance's name, for FMI 3.0 messages.
+    instance_name: String,
 }
 
 extern "C" {
@@ -84,29 +92,63 @@ unsafe extern "C" fn forward(
 ) {
     // A panic must not unwind into the FMU's C frames.
     let _ = std::panic::catch_unwind(|| {
-        let env = &*env;
-        let record = LogRecord {
+        (*env).push(LogRecord {
             instance_name: lossy(instance_name),
             status: Fmi2Status::from_raw(status),
             category: lossy(category),
             message: lossy(message),
-        };
-        if env.echo_to_stderr {
-            eprintln!("{record}");
-        }
-        if let Ok(mut records) = env.records.lock() {
-            records.push(record);
-        }
+        })
+    });
+}
+
+/// The `fmi3LogMessageCallback` of every FMI 3.0 instance; `instance_environment` is its
+/// [`LogEnvironment`].
+///
+/// # Safety
+/// `instance_environment` must be a live `LogEnvironment`; the strings NULL or C strings.
+pub unsafe extern "C" fn fmi3_log_message(
+    instance_environment: *mut std::ffi::c_void,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let env = instance_environment as *const LogEnvironment;
+    if env.is_null() {
+        return;
+    }
+    let _ = std::panic::catch_unwind(|| {
+        let env = &*env;
+        env.push(LogRecord {
+            instance_name: env.instance_name.clone(),
+            status: Fmi2Status::from_raw(status).filter(|s| *s != Fmi2Status::Pending),
+            category: lossy(category),
+            message: lossy(message),
+        })
     });
 }
 
 impl LogEnvironment {
     pub fn new(echo_to_stderr: bool) -> Box<Self> {
+        Self::named("", echo_to_stderr)
+    }
+
+    /// An environment that names its instance in the records (FMI 3.0 passes no name).
+    pub fn named(instance_name: &str, echo_to_stderr: bool) -> Box<Self> {
         Box::new(LogEnvironment {
             forward,
             records: Mutex::new(Vec::new()),
             echo_to_stderr,
+            instance_name: instance_name.to_string(),
         })
+    }
+
+    fn push(&self, record: LogRecord) {
+        if self.echo_to_stderr {
+            eprintln!("{record}");
+        }
+        if let Ok(mut records) = self.records.lock() {
+            records.push(record);
+        }
     }
 
     /// Removes and returns the messages received so far.

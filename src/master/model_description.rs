@@ -1,4 +1,6 @@
-//! `modelDescription.xml` (FMI 2.0) parsed with quick-xml + serde.
+//! `modelDescription.xml` (FMI 2.0) parsed with quick-xml + serde. These structs are also
+//! the form an FMI 3.0 description is converted to (`model_description3`), so the loops of
+//! the master read both versions alike.
 //!
 //! Only what a co-simulation master needs is typed; unknown elements and attributes are
 //! ignored so that vendor extensions (annotations, tool-specific attributes) never break
@@ -13,6 +15,7 @@ pub struct ModelDescription {
     pub fmi_version: String,
     #[serde(rename = "@modelName")]
     pub model_name: String,
+    /// The FMI 2.0 `guid`, or the FMI 3.0 `instantiationToken`.
     #[serde(rename = "@guid")]
     pub guid: String,
     #[serde(rename = "@description", default)]
@@ -217,17 +220,29 @@ pub struct ScalarVariable {
     pub string: Option<StringAttributes>,
     #[serde(rename = "Enumeration", default)]
     pub enumeration: Option<IntegerAttributes>,
+    /// An FMI 3.0 `Int64` variable (FMI 2.0 has no such type).
+    #[serde(skip)]
+    pub int64: Option<Int64Attributes>,
+    /// Why this master cannot exchange the variable: an FMI 3.0 type it does not carry
+    /// (`Float32`, `UInt8`, `Binary`, `Clock`, …) or an array. Such a variable has no
+    /// [`ScalarVariable::variable_type`]; naming it as an input, parameter, recorded
+    /// variable or connection end is refused with this text.
+    #[serde(skip)]
+    pub unsupported: Option<String>,
 }
 
-/// The FMI base type of a variable; decides which get/set function carries it.
+/// The FMI base type of a variable; decides which get/set function carries it. FMI 3.0's
+/// Float64 is `Real`, its Int32 `Integer`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum VariableType {
     Real,
     Integer,
     Boolean,
     String,
-    /// Carried by fmi2Get/SetInteger.
+    /// Carried by fmi2Get/SetInteger and fmi3Get/SetInt64; its values are 32-bit.
     Enumeration,
+    /// FMI 3.0 only: carried by fmi3Get/SetInt64.
+    Int64,
 }
 
 impl ScalarVariable {
@@ -243,9 +258,22 @@ impl ScalarVariable {
             Some(VariableType::String)
         } else if self.enumeration.is_some() {
             Some(VariableType::Enumeration)
+        } else if self.int64.is_some() {
+            Some(VariableType::Int64)
         } else {
             None
         }
+    }
+
+    /// The variable's type, or why it cannot be exchanged (named in the error).
+    pub fn exchange_type(&self) -> Result<VariableType, crate::master::MasterError> {
+        self.variable_type().ok_or_else(|| {
+            crate::master::MasterError::InvalidArgument(format!(
+                "variable {:?} is {}, which this master does not exchange",
+                self.name,
+                self.unsupported.as_deref().unwrap_or("untyped")
+            ))
+        })
     }
 
     /// The unit of a Real variable: its own, else that of its declared type.
@@ -276,6 +304,9 @@ impl ScalarVariable {
         }
         if let Some(b) = &self.boolean {
             return b.start.map(|v| v.to_string());
+        }
+        if let Some(i) = &self.int64 {
+            return i.start.map(|v| v.to_string());
         }
         self.string.as_ref().and_then(|s| s.start.clone())
     }
@@ -346,6 +377,16 @@ pub struct IntegerAttributes {
     pub max: Option<i32>,
     #[serde(rename = "@start", default)]
     pub start: Option<i32>,
+}
+
+/// The attributes of an FMI 3.0 `Int64` variable.
+#[derive(Debug, Clone, Default)]
+pub struct Int64Attributes {
+    pub declared_type: Option<String>,
+    pub quantity: Option<String>,
+    pub min: Option<i64>,
+    pub max: Option<i64>,
+    pub start: Option<i64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]

@@ -15,12 +15,13 @@ pub trait RowSink {
 }
 
 /// The CSV text of a value: Reals in Rust's shortest round-trip form (`{:?}`: `0.1`, `1.0`,
-/// `1e-300`; the text parses back to the same bits), Integers and Enumerations as integers,
+/// `1e-300`; the text parses back to the same bits), Integers, Int64s and Enumerations as integers,
 /// Booleans as 0/1, Strings as they are (the CSV writer quotes them when needed).
 pub fn csv_text(value: &Value) -> String {
     match value {
         Value::Real(x) => format!("{x:?}"),
         Value::Integer(i) => i.to_string(),
+        Value::Int64(i) => i.to_string(),
         Value::Boolean(b) => (*b as i32).to_string(),
         Value::String(s) => s.clone(),
     }

@@ -335,6 +335,7 @@ pub fn write_ssd(
                 let (ty, text) = match v {
                     Value::Real(x) => ("Real", format!("{x:?}")),
                     Value::Integer(x) => ("Integer", x.to_string()),
+                    Value::Int64(x) => ("Integer", x.to_string()),
                     Value::Boolean(x) => ("Boolean", x.to_string()),
                     Value::String(x) => ("String", escape(x)),
                 };

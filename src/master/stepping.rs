@@ -1,6 +1,9 @@
 //! What `cosim` and `system` share about stepping: the communication grid (with its last,
-//! shorter step and the step-count limit) and what a step's status means (FMI 2.0 §4.2.3).
+//! shorter step and the step-count limit) and what a step came to, in FMI 2.0 (its status
+//! and the status functions, §4.2.3) and in FMI 3.0 (the out-parameters of `fmi3DoStep`).
 
+use super::ffi3::Fmi3Status;
+use super::fmu3::Instance3;
 use super::{Fmi2Status, Fmi2StatusKind, Instance, MasterError};
 
 /// The most communication steps one run may take. A run is refused before it starts when
@@ -99,16 +102,72 @@ impl Grid {
     }
 }
 
-/// What a call of `fmi2DoStep` came to.
+/// What a communication step came to.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StepEnd {
-    /// `fmi2OK` or `fmi2Warning`: the FMU is at t + h.
+    /// OK or Warning: the FMU is at t + h.
     Done,
-    /// `fmi2Discard` with `fmi2Terminated = true`: the FMU ended the simulation itself;
-    /// `at` is its `fmi2LastSuccessfulTime` (`None` if it does not report one).
+    /// The FMU ended the simulation itself (FMI 2.0: `fmi2Discard` with `fmi2Terminated =
+    /// true`; FMI 3.0: `terminateSimulation = true`); `at` is its last successful time
+    /// (`None` if it does not report one).
     Ended { at: Option<f64> },
-    /// `fmi2Discard` without `fmi2Terminated`: the step failed; the text says why.
+    /// Discard without ending the simulation: the step failed; the text says why.
     Discarded(String),
+}
+
+/// How many early returns one communication step may take before the master gives up (an
+/// FMU that keeps returning early by tiny amounts would otherwise never finish the step).
+pub const MAX_EARLY_RETURNS: usize = 10_000;
+
+/// `fmi3DoStep(t, h)` and what it came to. `terminateSimulation = true` ends the simulation
+/// at `lastSuccessfulTime` (whatever the status); Discard without it is a failed step; an
+/// early return (OK or Warning, `earlyReturn = true`) at a time inside the step is followed
+/// by `fmi3DoStep` from that time to t + h, until the FMU reaches the end of the step. The
+/// first call is exactly `(t, h)`, as in FMI 2.0. `eventHandlingNeeded` is ignored: the
+/// instance does not use Event Mode.
+pub fn step_fmi3(instance: &Instance3, t: f64, h: f64) -> Result<StepEnd, MasterError> {
+    let end = t + h;
+    let (mut from, mut size) = (t, h);
+    for _ in 0..=MAX_EARLY_RETURNS {
+        let r = instance.do_step(from, size, true)?;
+        let log = || {
+            instance
+                .take_log()
+                .last()
+                .map(|r| format!(" ({})", r.message))
+                .unwrap_or_default()
+        };
+        if r.terminate_simulation {
+            let at = Some(r.last_successful_time).filter(|x| x.is_finite());
+            return Ok(StepEnd::Ended { at });
+        }
+        if r.status == Fmi3Status::Discard {
+            return Ok(StepEnd::Discarded(format!(
+                "fmi3DoStep({from}, {size}) returned Discard at t = {from}{}, and the FMU did not \
+                 end the simulation (terminateSimulation is false)",
+                log()
+            )));
+        }
+        if !r.early_return {
+            return Ok(StepEnd::Done);
+        }
+        let at = r.last_successful_time;
+        if at >= end {
+            return Ok(StepEnd::Done);
+        }
+        if at.is_nan() || at <= from {
+            return Ok(StepEnd::Discarded(format!(
+                "fmi3DoStep({from}, {size}) returned early at lastSuccessfulTime = {at}, which is \
+                 not past the step's start{}",
+                log()
+            )));
+        }
+        (from, size) = (at, end - at);
+    }
+    Ok(StepEnd::Discarded(format!(
+        "the FMU returned early {MAX_EARLY_RETURNS} times in the step from {t} to {end}; \
+         stopped at t = {from}"
+    )))
 }
 
 /// Interprets the status of `fmi2DoStep(t, h)` as FMI 2.0 §4.2.3 says: after `fmi2Discard`

@@ -19,12 +19,18 @@
 //! declares `canHandleVariableCommunicationStepSize = false` — and at most
 //! [`MAX_STEPS`](super::stepping::MAX_STEPS) steps.
 //!
-//! Connections join variables of one FMI type (Real, Integer — Enumerations travel as
-//! Integers —, Boolean, String), checked when the system is loaded. They are transferred in
-//! batches: per type, one fmi2Get per source instance and one fmi2Set per destination
-//! instance; every get of a transfer happens before its first set.
+//! Components may be FMI 2.0 and FMI 3.0 FMUs in any mix ([`AnyFmu`]); the steps above are
+//! mapped to each one's version by [`AnyInstance`].
 //!
-//! A doStep that returns Discard with `fmi2Terminated = true` ends the run normally: if the
+//! Connections join variables of one FMI type (Real = FMI 3.0's Float64, Integer = Int32 —
+//! Enumerations travel as Integers —, Int64, Boolean, String), checked when the system is
+//! loaded. They are transferred in batches: per type, one get per source instance and one
+//! set per destination instance (per access function: an FMI 3.0 Enumeration is read with
+//! fmi3GetInt64, an FMI 2.0 one with fmi2GetInteger); every get of a transfer happens before
+//! its first set.
+//!
+//! A doStep that ends the simulation (FMI 2.0: Discard with `fmi2Terminated = true`; FMI
+//! 3.0: `terminateSimulation = true`) ends the run normally: if the
 //! component reached the step's end, the row at t_{k+1} is recorded (connections into the
 //! components that ended are not transferred), else the run ends at t_k. Any other Discard,
 //! or an Error, ends the run with an error naming the component and time.
@@ -32,12 +38,13 @@
 //! Rows go to a [`RowSink`] as they are produced ([`run_system_to`]); [`run_system`] collects
 //! them in a [`SystemResult`].
 
-use super::fmu::Value;
+use super::links::{call_ok, Links};
 use super::model_description::ModelDescription;
 use super::output::{CsvRows, RowSink};
-use super::ssp::{Connection, SystemStructure};
-use super::stepping::{reached, step_end, Grid, StepEnd};
-use super::{Causality, Fmi2Status, Fmu, Instance, InstanceOptions, MasterError, VariableType};
+use super::ssp::SystemStructure;
+use super::stepping::{reached, Grid, StepEnd};
+use super::{AnyFmu, AnyInstance, Causality, FmiVersion, InstanceOptions, MasterError};
+use super::{Value, VariableType};
 use std::collections::BTreeMap;
 
 /// What to run and record.
@@ -71,13 +78,16 @@ pub struct SystemOutcome {
     pub steps: usize,
     /// the time of the last communication point all components reached
     pub end_time: f64,
-    /// the component that ended the simulation itself (`fmi2Terminated`), if one did
+    /// the component that ended the simulation itself (FMI 2.0 `fmi2Terminated`, FMI 3.0
+    /// `terminateSimulation`), if one did
     pub ended_by: Option<String>,
+    /// the FMI version of that component
+    pub ended_by_version: Option<FmiVersion>,
 }
 
 /// A finished run in memory: column names (`time` first) and rows of numbers (Integers and
-/// Booleans as their values, 0/1). A String column holds NaN in `rows`; its text is in
-/// `strings`.
+/// Booleans as their values, 0/1; Int64s as the nearest f64, exact up to 2^53). A String
+/// column holds NaN in `rows`; its text is in `strings`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct SystemResult {
     pub columns: Vec<String>,
@@ -110,6 +120,7 @@ impl SystemResult {
                 values.push(match kind {
                     VariableType::Real => Value::Real(x),
                     VariableType::Integer | VariableType::Enumeration => Value::Integer(x as i32),
+                    VariableType::Int64 => Value::Int64(x as i64),
                     VariableType::Boolean => Value::Boolean(x != 0.0),
                     VariableType::String => Value::String(
                         self.strings
@@ -142,6 +153,7 @@ impl RowSink for SystemResult {
             let (x, kind) = match v {
                 Value::Real(x) => (*x, VariableType::Real),
                 Value::Integer(i) => (*i as f64, VariableType::Integer),
+                Value::Int64(i) => (*i as f64, VariableType::Int64),
                 Value::Boolean(b) => (*b as i32 as f64, VariableType::Boolean),
                 Value::String(s) => {
                     self.strings.entry(j + 1).or_default().push(s.clone());
@@ -156,223 +168,6 @@ impl RowSink for SystemResult {
         self.rows.push(row);
         Ok(())
     }
-}
-
-fn call_ok(status: Fmi2Status, what: &str, component: &str, t: f64) -> Result<(), MasterError> {
-    match status {
-        Fmi2Status::Ok | Fmi2Status::Warning => Ok(()),
-        s => Err(MasterError::InvalidArgument(format!(
-            "{component}: {what} returned {s:?} at t = {t}"
-        ))),
-    }
-}
-
-/// A value type that connections carry, with its fmi2Get/fmi2Set.
-trait Carrier: Clone + Default {
-    fn get(inst: &Instance, vrs: &[u32], out: &mut Vec<Self>) -> Result<Fmi2Status, MasterError>;
-    fn set(inst: &Instance, vrs: &[u32], values: &[Self]) -> Result<Fmi2Status, MasterError>;
-}
-
-/// The numeric carriers: the same get/set on their own fmi2 functions.
-macro_rules! numeric_carrier {
-    ($t:ty, $zero:expr, $get:ident, $set:ident) => {
-        impl Carrier for $t {
-            fn get(
-                inst: &Instance,
-                vrs: &[u32],
-                out: &mut Vec<$t>,
-            ) -> Result<Fmi2Status, MasterError> {
-                out.resize(vrs.len(), $zero);
-                inst.$get(vrs, out)
-            }
-            fn set(inst: &Instance, vrs: &[u32], values: &[$t]) -> Result<Fmi2Status, MasterError> {
-                inst.$set(vrs, values)
-            }
-        }
-    };
-}
-
-numeric_carrier!(f64, 0.0, get_real, set_real);
-numeric_carrier!(i32, 0, get_integer, set_integer);
-numeric_carrier!(bool, false, get_boolean, set_boolean);
-
-impl Carrier for String {
-    fn get(inst: &Instance, vrs: &[u32], out: &mut Vec<String>) -> Result<Fmi2Status, MasterError> {
-        *out = inst.get_string(vrs)?;
-        Ok(Fmi2Status::Ok)
-    }
-    fn set(inst: &Instance, vrs: &[u32], values: &[String]) -> Result<Fmi2Status, MasterError> {
-        let texts: Vec<&str> = values.iter().map(String::as_str).collect();
-        inst.set_string(vrs, &texts)
-    }
-}
-
-/// The connections of one type: per source instance the output vrs read in one call, per
-/// destination instance the input vrs written in one call, and the value slots between.
-struct Lane<T> {
-    /// per source instance: output vrs and the slot each one fills
-    sources: Vec<(usize, Vec<u32>, Vec<usize>)>,
-    slot_of: BTreeMap<(usize, u32), usize>,
-    /// per destination instance: input vrs and the slot each one reads
-    dest: BTreeMap<usize, (Vec<u32>, Vec<usize>)>,
-    values: Vec<T>,
-    scratch: Vec<T>,
-    buf: Vec<T>,
-}
-
-impl<T: Carrier> Lane<T> {
-    fn new() -> Self {
-        Lane {
-            sources: Vec::new(),
-            slot_of: BTreeMap::new(),
-            dest: BTreeMap::new(),
-            values: Vec::new(),
-            scratch: Vec::new(),
-            buf: Vec::new(),
-        }
-    }
-
-    fn connect(&mut self, si: usize, svr: u32, di: usize, dvr: u32) {
-        let next = self.slot_of.len();
-        let slot = *self.slot_of.entry((si, svr)).or_insert_with(|| {
-            match self.sources.iter_mut().find(|s| s.0 == si) {
-                Some(s) => {
-                    s.1.push(svr);
-                    s.2.push(next);
-                }
-                None => self.sources.push((si, vec![svr], vec![next])),
-            }
-            next
-        });
-        let d = self.dest.entry(di).or_default();
-        d.0.push(dvr);
-        d.1.push(slot);
-        self.values.resize(self.slot_of.len(), T::default());
-    }
-
-    /// Reads every source at t.
-    fn gather(
-        &mut self,
-        instances: &[Instance],
-        names: &[String],
-        t: f64,
-    ) -> Result<(), MasterError> {
-        for (si, vrs, slots) in &self.sources {
-            let st = T::get(&instances[*si], vrs, &mut self.scratch)?;
-            call_ok(st, "fmi2Get", &names[*si], t)?;
-            for (&slot, x) in slots.iter().zip(self.scratch.drain(..)) {
-                self.values[slot] = x;
-            }
-        }
-        Ok(())
-    }
-
-    /// Writes every destination not in `skip`.
-    fn scatter(
-        &mut self,
-        instances: &[Instance],
-        names: &[String],
-        t: f64,
-        skip: &[bool],
-    ) -> Result<(), MasterError> {
-        for (di, (vrs, slots)) in &self.dest {
-            if skip[*di] {
-                continue;
-            }
-            self.buf.clear();
-            self.buf
-                .extend(slots.iter().map(|&s| self.values[s].clone()));
-            let st = T::set(&instances[*di], vrs, &self.buf)?;
-            call_ok(st, "fmi2Set", &names[*di], t)?;
-        }
-        Ok(())
-    }
-}
-
-/// Every connection, by type.
-struct Links {
-    real: Lane<f64>,
-    integer: Lane<i32>,
-    boolean: Lane<bool>,
-    string: Lane<String>,
-}
-
-impl Links {
-    /// Resolves and type-checks the connections against the components' model descriptions.
-    fn new(
-        connections: &[Connection],
-        index: &BTreeMap<&str, usize>,
-        mds: &[&ModelDescription],
-    ) -> Result<Links, MasterError> {
-        let mut links = Links {
-            real: Lane::new(),
-            integer: Lane::new(),
-            boolean: Lane::new(),
-            string: Lane::new(),
-        };
-        let mut fed: BTreeMap<(usize, u32), String> = BTreeMap::new();
-        for con in connections {
-            let from = format!("{}.{}", con.start_element, con.start_connector);
-            let to = format!("{}.{}", con.end_element, con.end_connector);
-            let what =
-                |m: String| MasterError::InvalidArgument(format!("connection {from} → {to}: {m}"));
-            let resolve = |element: &str, connector: &str| {
-                let i = index[element];
-                let v = mds[i].variable(connector).ok_or_else(|| {
-                    what(format!(
-                        "component {element:?} has no variable {connector:?}"
-                    ))
-                })?;
-                Ok::<_, MasterError>((i, v.value_reference, v.variable_type()))
-            };
-            let (si, svr, skind) = resolve(&con.start_element, &con.start_connector)?;
-            let (di, dvr, dkind) = resolve(&con.end_element, &con.end_connector)?;
-            let carrier = |k: Option<VariableType>| match k {
-                Some(VariableType::Enumeration) => Some(VariableType::Integer),
-                k => k,
-            };
-            if carrier(skind) != carrier(dkind) {
-                return Err(what(format!(
-                    "{from} is {} but {to} is {}; a connection joins variables of one type",
-                    type_name(skind),
-                    type_name(dkind)
-                )));
-            }
-            if let Some(earlier) = fed.insert((di, dvr), from.clone()) {
-                return Err(what(format!("{to} is already connected to {earlier}")));
-            }
-            match carrier(skind) {
-                Some(VariableType::Real) => links.real.connect(si, svr, di, dvr),
-                Some(VariableType::Integer) => links.integer.connect(si, svr, di, dvr),
-                Some(VariableType::Boolean) => links.boolean.connect(si, svr, di, dvr),
-                Some(VariableType::String) => links.string.connect(si, svr, di, dvr),
-                _ => return Err(what("untyped variable".into())),
-            }
-        }
-        Ok(links)
-    }
-
-    /// Jacobi transfer at t: every source read, then every destination not in `skip` written.
-    fn transfer(
-        &mut self,
-        instances: &[Instance],
-        names: &[String],
-        t: f64,
-        skip: &[bool],
-    ) -> Result<(), MasterError> {
-        self.real.gather(instances, names, t)?;
-        self.integer.gather(instances, names, t)?;
-        self.boolean.gather(instances, names, t)?;
-        self.string.gather(instances, names, t)?;
-        self.real.scatter(instances, names, t, skip)?;
-        self.integer.scatter(instances, names, t, skip)?;
-        self.boolean.scatter(instances, names, t, skip)?;
-        self.string.scatter(instances, names, t, skip)
-    }
-}
-
-fn type_name(kind: Option<VariableType>) -> String {
-    kind.map_or("untyped".into(), |k| format!("{k:?}"))
 }
 
 /// Run the system and collect the rows. `progress(fraction)` is called every 1000 steps.
@@ -405,7 +200,7 @@ pub fn run_system_to(
 /// runs of one system with different parameter values unpacks and binds every FMU once.
 #[derive(Default)]
 pub struct FmuCache {
-    fmus: BTreeMap<std::path::PathBuf, Fmu>,
+    fmus: BTreeMap<std::path::PathBuf, AnyFmu>,
 }
 
 impl FmuCache {
@@ -441,7 +236,9 @@ pub fn run_system_with(
     // One loaded FMU per distinct source; the instances share it.
     for c in &sys.components {
         if !cache.fmus.contains_key(&c.source) {
-            cache.fmus.insert(c.source.clone(), Fmu::load(&c.source)?);
+            cache
+                .fmus
+                .insert(c.source.clone(), AnyFmu::load(&c.source)?);
         }
     }
     let fmus = &cache.fmus;
@@ -463,7 +260,12 @@ pub fn run_system_with(
             .is_some_and(|cs| cs.can_handle_variable_communication_step_size);
         grid.check_variable_steps(can_vary, &format!("component {name:?}"))?;
     }
-    let mut links = Links::new(&sys.connections, &index, &mds)?;
+    let versions: Vec<FmiVersion> = sys
+        .components
+        .iter()
+        .map(|c| fmus[&c.source].version())
+        .collect();
+    let mut links = Links::new(&sys.connections, &index, &mds, &versions)?;
     // What to record: (instance, vr, type) and the column names.
     let mut recorded: Vec<(usize, u32, VariableType)> = Vec::new();
     let mut columns = Vec::new();
@@ -490,14 +292,14 @@ pub fn run_system_with(
                 .variable(var)
                 .ok_or_else(|| MasterError::UnknownVariable(name.clone()))?;
             let kind = v
-                .variable_type()
-                .ok_or_else(|| MasterError::InvalidArgument(format!("{name}: untyped variable")))?;
+                .exchange_type()
+                .map_err(|e| MasterError::InvalidArgument(format!("record {name:?}: {e}")))?;
             recorded.push((i, v.value_reference, kind));
             columns.push(name.clone());
         }
     }
 
-    let mut instances: Vec<Instance> = Vec::with_capacity(sys.components.len());
+    let mut instances: Vec<AnyInstance> = Vec::with_capacity(sys.components.len());
     for c in &sys.components {
         let inst = fmus[&c.source].instantiate(&c.name, InstanceOptions::default())?;
         for (name, value) in &c.parameters {
@@ -507,15 +309,16 @@ pub fn run_system_with(
         instances.push(inst);
     }
     for (i, inst) in instances.iter().enumerate() {
+        let p = inst.version().prefix();
         call_ok(
             inst.setup_experiment(None, t0, Some(stop))?,
-            "fmi2SetupExperiment",
+            &format!("{p}SetupExperiment"),
             &names[i],
             t0,
         )?;
         call_ok(
             inst.enter_initialization_mode()?,
-            "fmi2EnterInitializationMode",
+            &format!("{p}EnterInitializationMode"),
             &names[i],
             t0,
         )?;
@@ -527,7 +330,7 @@ pub fn run_system_with(
     for (i, inst) in instances.iter().enumerate() {
         call_ok(
             inst.exit_initialization_mode()?,
-            "fmi2ExitInitializationMode",
+            &format!("{}ExitInitializationMode", inst.version().prefix()),
             &names[i],
             t0,
         )?;
@@ -548,6 +351,7 @@ pub fn run_system_with(
         steps: n,
         end_time: grid.stop,
         ended_by: None,
+        ended_by_version: None,
     };
     for k in 0..=n {
         let t = grid.time(k);
@@ -561,10 +365,10 @@ pub fn run_system_with(
         let step = grid.step_size(k);
         let mut ended_at = Vec::new();
         for (i, inst) in instances.iter().enumerate() {
-            let st = inst.do_step(t, step, true).map_err(|e| {
+            let end = inst.step(t, step).map_err(|e| {
                 MasterError::InvalidArgument(format!("{}: {e} at t = {t}", names[i]))
             })?;
-            match step_end(inst, st, t, step)? {
+            match end {
                 StepEnd::Done => {}
                 StepEnd::Ended { at } => {
                     ended[i] = true;
@@ -580,6 +384,7 @@ pub fn run_system_with(
             let t_next = grid.time(k + 1);
             outcome.steps = k + 1;
             outcome.ended_by = Some(names[first].clone());
+            outcome.ended_by_version = Some(instances[first].version());
             if ended_at.iter().all(|&(_, at)| reached(at, t_next)) {
                 links.transfer(&instances, &names, t_next, &ended)?;
                 record(t_next, sink)?;

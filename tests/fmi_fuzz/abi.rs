@@ -235,6 +235,7 @@ fn variables(md: &ModelDescription) -> Vec<Var> {
                     None,
                     vec![],
                 ),
+                VariableType::Int64 => unreachable!("FMI 2.0 has no Int64 variables"),
                 VariableType::String => (
                     Ty::String,
                     v.string

@@ -1209,6 +1209,7 @@ impl<'a> Exec<'a> {
                 .map(|v| match v {
                     Some(Value::Real(x)) => format!("{x:?}"),
                     Some(Value::Integer(x)) => format!("{x}"),
+                    Some(Value::Int64(x)) => format!("{x}"),
                     Some(Value::Boolean(b)) => format!("{}", *b as i32),
                     Some(Value::String(s)) => shorten(s),
                     None => "NULL".into(),

@@ -1,7 +1,8 @@
-//! The Probe test FMU (`tests/probe_fmu/probe.c` + `modelDescription.xml`), compiled with the
-//! system C compiler (`$CC`, else `cc`) and packed into an `.fmu` in a fresh directory.
-//! Tests may edit the model description before packing (to declare other capabilities or
-//! deliberately invalid attributes).
+//! The Probe test FMUs, compiled with the system C compiler (`$CC`, else `cc`) and packed
+//! into an `.fmu` in a fresh directory: Probe (FMI 2.0, `probe.c` + `modelDescription.xml`)
+//! and Probe3 (FMI 3.0, `probe3.c` + `modelDescription3.xml`). Tests may edit the model
+//! description before packing (to declare other capabilities or deliberately invalid
+//! attributes).
 #![allow(dead_code)]
 
 use std::io::Write;
@@ -10,6 +11,8 @@ use std::process::{Command, Output};
 
 const SOURCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/probe_fmu/probe.c");
 pub const MODEL_DESCRIPTION: &str = include_str!("modelDescription.xml");
+const SOURCE3: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/probe_fmu/probe3.c");
+pub const MODEL_DESCRIPTION3: &str = include_str!("modelDescription3.xml");
 
 /// A built Probe FMU; the directory (and the archive in it) lives as long as this value.
 pub struct Probe {
@@ -38,34 +41,107 @@ pub fn build() -> Probe {
 
 /// The Probe FMU with the given model description.
 pub fn build_with(model_description: &str) -> Probe {
+    compile_and_pack("Probe", SOURCE, model_description, "binaries/linux64")
+}
+
+/// The Probe3 FMU (FMI 3.0) with its model description as shipped.
+pub fn build3() -> Probe {
+    build3_with(MODEL_DESCRIPTION3)
+}
+
+/// The Probe3 FMU with the given model description.
+pub fn build3_with(model_description: &str) -> Probe {
+    compile_and_pack(
+        "Probe3",
+        SOURCE3,
+        model_description,
+        "binaries/x86_64-linux",
+    )
+}
+
+fn compile_and_pack(id: &str, source: &str, model_description: &str, folder: &str) -> Probe {
     let dir = tempfile::tempdir().unwrap();
-    let so = dir.path().join("Probe.so");
+    let so = dir.path().join(format!("{id}.so"));
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let out = Command::new(&cc)
         .args(["-shared", "-fPIC", "-O1", "-o"])
         .arg(&so)
-        .arg(SOURCE)
+        .arg(source)
         .arg("-lm")
         .output()
         .unwrap_or_else(|e| panic!("cannot run the C compiler {cc:?}: {e}"));
     assert!(
         out.status.success(),
-        "{cc} failed on {SOURCE}: {}",
+        "{cc} failed on {source}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let fmu = dir.path().join("Probe.fmu");
-    pack(&fmu, model_description, &so);
+    let fmu = dir.path().join(format!("{id}.fmu"));
+    pack(&fmu, model_description, &format!("{folder}/{id}.so"), &so);
     Probe { dir, fmu }
 }
 
-fn pack(fmu: &Path, model_description: &str, so: &Path) {
+fn pack(fmu: &Path, model_description: &str, entry: &str, so: &Path) {
     let mut zip = zip::ZipWriter::new(std::fs::File::create(fmu).unwrap());
     let opts = zip::write::SimpleFileOptions::default();
     zip.start_file("modelDescription.xml", opts).unwrap();
     zip.write_all(model_description.as_bytes()).unwrap();
-    zip.start_file("binaries/linux64/Probe.so", opts).unwrap();
+    zip.start_file(entry, opts).unwrap();
     zip.write_all(&std::fs::read(so).unwrap()).unwrap();
     zip.finish().unwrap();
+}
+
+/// One `ssd:Connection`: (start element, start connector, end element, end connector).
+pub type Con<'a> = (&'a str, &'a str, &'a str, &'a str);
+
+/// One inline parameter: (name, SSV type, value).
+pub type Param<'a> = (&'a str, &'a str, &'a str);
+
+/// One component: (name, FMU source, parameters).
+pub type Comp<'a> = (&'a str, &'a str, &'a [Param<'a>]);
+
+/// A `SystemStructure.ssd` of components (name, FMU source, inline parameters as
+/// (name, SSV type, value)) and connections, with the given default stop time and step.
+pub fn ssd(components: &[Comp], connections: &[Con], stop: f64, step: f64) -> String {
+    let mut s = String::from(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription version="1.0" name="probes"
+  xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+  xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+  xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+  xmlns:osp="http://opensimulationplatform.com/SSP/OSPAnnotations">
+  <ssd:System name="probes"><ssd:Elements>
+"#,
+    );
+    for (name, source, params) in components {
+        s += &format!(
+            "<ssd:Component name=\"{name}\" source=\"{source}\" type=\"application/x-fmu-sharedlibrary\">"
+        );
+        if !params.is_empty() {
+            s += "<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version=\"1.0\" name=\"p\"><ssv:Parameters>";
+            for (p, ty, v) in *params {
+                s += &format!(
+                    "<ssv:Parameter name=\"{p}\"><ssv:{ty} value=\"{v}\"/></ssv:Parameter>"
+                );
+            }
+            s += "</ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>";
+        }
+        s += "</ssd:Component>\n";
+    }
+    s += "</ssd:Elements><ssd:Connections>\n";
+    for (a, b, c, d) in connections {
+        s += &format!(
+            "<ssd:Connection startElement=\"{a}\" startConnector=\"{b}\" endElement=\"{c}\" endConnector=\"{d}\"/>\n"
+        );
+    }
+    s += &format!(
+        r#"</ssd:Connections></ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="{stop:?}"><ssd:Annotations>
+    <ssc:Annotation type="com.opensimulationplatform"><osp:Algorithm><osp:FixedStepAlgorithm baseStepSize="{step:?}"/></osp:Algorithm></ssc:Annotation>
+  </ssd:Annotations></ssd:DefaultExperiment>
+</ssd:SystemStructureDescription>
+"#
+    );
+    s
 }
 
 /// Runs the built `terrafmu` with these arguments.

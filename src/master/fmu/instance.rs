@@ -1,15 +1,16 @@
 //! One FMI 2.0 Co-Simulation instance and its saved states.
 
-use super::{text, Shared, Value};
+use super::{c_strings, text, Shared};
 use crate::master::ffi::*;
 use crate::master::logger::{LogEnvironment, LogRecord};
 use crate::master::model_description::{ModelDescription, ScalarVariable, VariableType};
-use crate::master::MasterError;
+use crate::master::{MasterError, Value};
 use std::cell::Cell;
 use std::ffi::{c_int, c_void, CString};
 use std::sync::Arc;
 
-/// Arguments of `fmi2Instantiate` besides name and GUID, plus where log messages go.
+/// Arguments of `fmi2Instantiate` / `fmi3InstantiateCoSimulation` besides name and GUID
+/// (instantiationToken), plus where log messages go.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct InstanceOptions {
     pub visible: bool,
@@ -34,22 +35,6 @@ pub struct Instance {
 // SAFETY: the component pointer is only used through &self methods of a !Sync type, so one
 // thread at a time calls into the instance, which FMI 2.0 permits.
 unsafe impl Send for Instance {}
-
-/// A saved FMU state (`fmi2FMUstate`), freed with `fmi2FreeFMUstate` on drop.
-pub struct FmuState<'a> {
-    instance: &'a Instance,
-    state: Fmi2FmuState,
-}
-
-impl Drop for FmuState<'_> {
-    fn drop(&mut self) {
-        if let Some(free_state) = self.instance.shared.api.free_fmu_state {
-            if !self.instance.fatal.get() && !self.state.is_null() {
-                unsafe { free_state(self.instance.component, &mut self.state) };
-            }
-        }
-    }
-}
 
 impl Drop for Instance {
     fn drop(&mut self) {
@@ -83,7 +68,7 @@ impl Instance {
         self.component
     }
 
-    fn guard(&self) -> Result<(), MasterError> {
+    pub(super) fn guard(&self) -> Result<(), MasterError> {
         if self.fatal.get() {
             Err(MasterError::AfterFatal)
         } else {
@@ -91,7 +76,11 @@ impl Instance {
         }
     }
 
-    fn check(&self, function: &'static str, raw: c_int) -> Result<Fmi2Status, MasterError> {
+    pub(super) fn check(
+        &self,
+        function: &'static str,
+        raw: c_int,
+    ) -> Result<Fmi2Status, MasterError> {
         let status = Fmi2Status::from_raw(raw).ok_or(MasterError::BadStatus { function, raw })?;
         match status {
             Fmi2Status::Error | Fmi2Status::Fatal => {
@@ -108,27 +97,8 @@ impl Instance {
         }
     }
 
-    /// An FMU state belongs to the instance that made it (FMI 2.0 §2.1.8): handing it to
-    /// another instance is refused here instead of being passed to the FMU.
-    fn owns(&self, saved: &FmuState<'_>) -> Result<(), MasterError> {
-        if std::ptr::eq(saved.instance, self) {
-            Ok(())
-        } else {
-            Err(MasterError::InvalidArgument(
-                "this FMU state belongs to another instance".into(),
-            ))
-        }
-    }
-
     fn lengths<T>(vrs: &[u32], values: &[T]) -> Result<(), MasterError> {
-        if vrs.len() != values.len() {
-            return Err(MasterError::InvalidArgument(format!(
-                "{} value references but {} values",
-                vrs.len(),
-                values.len()
-            )));
-        }
-        Ok(())
+        super::lengths(vrs, values)
     }
 
     /// `fmi2SetDebugLogging`.
@@ -138,11 +108,7 @@ impl Instance {
         categories: &[&str],
     ) -> Result<Fmi2Status, MasterError> {
         self.guard()?;
-        let owned = categories
-            .iter()
-            .map(|c| CString::new(*c))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|_| MasterError::InvalidArgument("category contains NUL".into()))?;
+        let owned = c_strings(categories, "category")?;
         let ptrs: Vec<Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
         let raw = unsafe {
             (self.shared.api.set_debug_logging)(
@@ -323,11 +289,7 @@ impl Instance {
     pub fn set_string(&self, vrs: &[u32], values: &[&str]) -> Result<Fmi2Status, MasterError> {
         self.guard()?;
         Self::lengths(vrs, values)?;
-        let owned = values
-            .iter()
-            .map(|s| CString::new(*s))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|_| MasterError::InvalidArgument("string value contains NUL".into()))?;
+        let owned = c_strings(values, "string value")?;
         let ptrs: Vec<Fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
         let raw = unsafe {
             (self.shared.api.set_string)(self.component, vrs.as_ptr(), vrs.len(), ptrs.as_ptr())
@@ -403,19 +365,39 @@ impl Instance {
                 Value::Boolean(x[0])
             }
             VariableType::String => Value::String(self.get_string(&vr)?.remove(0)),
+            VariableType::Int64 => {
+                return Err(MasterError::InvalidArgument(
+                    "FMI 2.0 has no Int64 variables".into(),
+                ))
+            }
         })
     }
 
     /// Writes one variable of any type; the value must match the variable's type.
     pub fn set_value(&self, name: &str, value: &Value) -> Result<Fmi2Status, MasterError> {
         let v = self.variable(name)?;
-        let vr = [v.value_reference];
         let kind = v.variable_type().unwrap_or(VariableType::Real);
-        let mismatch = |expected| MasterError::WrongType {
-            name: name.to_string(),
-            expected,
-            actual: kind,
-        };
+        self.set_value_of(v.value_reference, kind, value)
+            .map_err(|e| match e {
+                MasterError::WrongType {
+                    expected, actual, ..
+                } => MasterError::WrongType {
+                    name: name.to_string(),
+                    expected,
+                    actual,
+                },
+                e => e,
+            })
+    }
+
+    /// Writes the variable with value reference `vr` and type `kind`.
+    pub fn set_value_of(
+        &self,
+        vr: u32,
+        kind: VariableType,
+        value: &Value,
+    ) -> Result<Fmi2Status, MasterError> {
+        let vr = [vr];
         match (kind, value) {
             (VariableType::Real, Value::Real(x)) => self.set_real(&vr, &[*x]),
             (VariableType::Integer | VariableType::Enumeration, Value::Integer(x)) => {
@@ -423,108 +405,12 @@ impl Instance {
             }
             (VariableType::Boolean, Value::Boolean(x)) => self.set_boolean(&vr, &[*x]),
             (VariableType::String, Value::String(x)) => self.set_string(&vr, &[x.as_str()]),
-            (_, Value::Real(_)) => Err(mismatch(VariableType::Real)),
-            (_, Value::Integer(_)) => Err(mismatch(VariableType::Integer)),
-            (_, Value::Boolean(_)) => Err(mismatch(VariableType::Boolean)),
-            (_, Value::String(_)) => Err(mismatch(VariableType::String)),
+            (actual, value) => Err(MasterError::WrongType {
+                name: format!("value reference {}", vr[0]),
+                expected: value.kind(),
+                actual,
+            }),
         }
-    }
-
-    /// `fmi2GetFMUstate`: a new saved copy of the instance's state.
-    pub fn get_fmu_state(&self) -> Result<FmuState<'_>, MasterError> {
-        self.guard()?;
-        let f = self
-            .shared
-            .api
-            .get_fmu_state
-            .ok_or(MasterError::Unsupported("fmi2GetFMUstate"))?;
-        let mut state: Fmi2FmuState = std::ptr::null_mut();
-        let raw = unsafe { f(self.component, &mut state) };
-        self.check("fmi2GetFMUstate", raw)?;
-        Ok(FmuState {
-            instance: self,
-            state,
-        })
-    }
-
-    /// `fmi2GetFMUstate` into an existing state (the FMU overwrites it in place).
-    pub fn update_fmu_state(&self, saved: &mut FmuState<'_>) -> Result<Fmi2Status, MasterError> {
-        self.guard()?;
-        self.owns(saved)?;
-        let f = self
-            .shared
-            .api
-            .get_fmu_state
-            .ok_or(MasterError::Unsupported("fmi2GetFMUstate"))?;
-        let raw = unsafe { f(self.component, &mut saved.state) };
-        self.check("fmi2GetFMUstate", raw)
-    }
-
-    /// `fmi2SetFMUstate`.
-    pub fn set_fmu_state(&self, saved: &FmuState<'_>) -> Result<Fmi2Status, MasterError> {
-        self.guard()?;
-        self.owns(saved)?;
-        let f = self
-            .shared
-            .api
-            .set_fmu_state
-            .ok_or(MasterError::Unsupported("fmi2SetFMUstate"))?;
-        let raw = unsafe { f(self.component, saved.state) };
-        self.check("fmi2SetFMUstate", raw)
-    }
-
-    /// `fmi2SerializedFMUstateSize` + `fmi2SerializeFMUstate`.
-    pub fn serialize_fmu_state(&self, saved: &FmuState<'_>) -> Result<Vec<u8>, MasterError> {
-        self.guard()?;
-        self.owns(saved)?;
-        let size_fn = self
-            .shared
-            .api
-            .serialized_fmu_state_size
-            .ok_or(MasterError::Unsupported("fmi2SerializedFMUstateSize"))?;
-        let ser_fn = self
-            .shared
-            .api
-            .serialize_fmu_state
-            .ok_or(MasterError::Unsupported("fmi2SerializeFMUstate"))?;
-        let mut size = 0usize;
-        let raw = unsafe { size_fn(self.component, saved.state, &mut size) };
-        self.check("fmi2SerializedFMUstateSize", raw)?;
-        let mut bytes = vec![0u8; size];
-        let raw = unsafe {
-            ser_fn(
-                self.component,
-                saved.state,
-                bytes.as_mut_ptr() as *mut Fmi2Byte,
-                size,
-            )
-        };
-        self.check("fmi2SerializeFMUstate", raw)?;
-        Ok(bytes)
-    }
-
-    /// `fmi2DeSerializeFMUstate` into a new state.
-    pub fn deserialize_fmu_state(&self, bytes: &[u8]) -> Result<FmuState<'_>, MasterError> {
-        self.guard()?;
-        let f = self
-            .shared
-            .api
-            .de_serialize_fmu_state
-            .ok_or(MasterError::Unsupported("fmi2DeSerializeFMUstate"))?;
-        let mut state: Fmi2FmuState = std::ptr::null_mut();
-        let raw = unsafe {
-            f(
-                self.component,
-                bytes.as_ptr() as *const Fmi2Byte,
-                bytes.len(),
-                &mut state,
-            )
-        };
-        self.check("fmi2DeSerializeFMUstate", raw)?;
-        Ok(FmuState {
-            instance: self,
-            state,
-        })
     }
 
     /// `fmi2GetDirectionalDerivative`: Σ_j ∂unknown_i/∂known_j · seed_j for each unknown.

@@ -1,37 +1,56 @@
-//! Loading an `.fmu` and the safe handle on one FMI 2.0 Co-Simulation instance: the archive
-//! (`archive`: unpacking, platform folder, resource URI), the binding of the FMI functions
-//! (this file: [`Fmu::load`]), the instance ([`Instance`]) and the values it exchanges.
+//! The FMI 2.0 binding: loading an `.fmu` ([`Fmu::load`], binding its FMI 2.0 functions)
+//! and the safe handle on one Co-Simulation instance ([`Instance`]).
 
-mod archive;
 mod instance;
-mod value;
+mod state;
 
-pub use archive::file_uri;
-pub use instance::{FmuState, Instance, InstanceOptions};
-pub use value::Value;
+pub use super::archive::file_uri;
+pub use instance::{Instance, InstanceOptions};
+pub use state::FmuState;
 
+use super::archive::{fmi_version, platform_folder, Unpacked};
 use super::ffi::*;
 use super::logger::{terrafmu_master_logger, LogEnvironment};
 use super::model_description::{ModelDescription, Variability, VariableType};
 use super::MasterError;
-use archive::{platform_folder, unzip};
 use std::cell::Cell;
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 extern "C" {
-    fn calloc(n: usize, size: usize) -> *mut c_void;
-    fn free(p: *mut c_void);
+    pub(super) fn calloc(n: usize, size: usize) -> *mut c_void;
+    pub(super) fn free(p: *mut c_void);
 }
 
 /// A C string from the FMU as text (NULL: empty).
-unsafe fn text(p: *const c_char) -> String {
+pub(super) unsafe fn text(p: *const c_char) -> String {
     if p.is_null() {
         String::new()
     } else {
         CStr::from_ptr(p).to_string_lossy().into_owned()
     }
+}
+
+/// Refuses value and value-reference slices of different lengths (every variable is a scalar).
+pub(super) fn lengths<T>(vrs: &[u32], values: &[T]) -> Result<(), MasterError> {
+    if vrs.len() != values.len() {
+        return Err(MasterError::InvalidArgument(format!(
+            "{} value references but {} values",
+            vrs.len(),
+            values.len()
+        )));
+    }
+    Ok(())
+}
+
+/// The texts as C strings; `what` names them when one holds a NUL.
+pub(super) fn c_strings(texts: &[&str], what: &str) -> Result<Vec<CString>, MasterError> {
+    texts
+        .iter()
+        .map(|t| CString::new(*t))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|_| MasterError::InvalidArgument(format!("{what} contains NUL")))
 }
 
 /// Field order matters for drop: the function table and the library go before the directory
@@ -41,59 +60,41 @@ struct Shared {
     _library: libloading::Library,
     md: ModelDescription,
     resource_uri: CString,
-    unpacked: tempfile::TempDir,
+    unpacked: Unpacked,
     library_path: PathBuf,
 }
 
-/// An unpacked, loaded FMU. Cheap to clone; every [`Instance`] keeps it alive.
+/// An unpacked, loaded FMI 2.0 FMU. Cheap to clone; every [`Instance`] keeps it alive.
 #[derive(Clone)]
 pub struct Fmu {
     shared: Arc<Shared>,
 }
 
-/// RTLD_NOW surfaces missing dependencies at load rather than at the first call;
-/// RTLD_LOCAL keeps the fmi2* symbols of several FMUs in one process apart.
-#[cfg(unix)]
-unsafe fn open_library(path: &Path) -> Result<libloading::Library, libloading::Error> {
-    use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
-    Library::open(Some(path), RTLD_NOW | RTLD_LOCAL).map(Into::into)
-}
-
-/// LOAD_WITH_ALTERED_SEARCH_PATH resolves the binary's own dependencies from its folder
-/// first, as FMI 2.0 expects for DLLs shipped beside the model's.
-#[cfg(windows)]
-unsafe fn open_library(path: &Path) -> Result<libloading::Library, libloading::Error> {
-    use libloading::os::windows::{Library, LOAD_WITH_ALTERED_SEARCH_PATH};
-    Library::load_with_flags(path, LOAD_WITH_ALTERED_SEARCH_PATH).map(Into::into)
+/// The library's path and the error of opening it.
+pub(super) fn library_error(path: &Path, e: libloading::Error) -> MasterError {
+    MasterError::Library {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
 }
 
 impl Fmu {
     /// Unpacks `path` into a fresh temporary directory (removed when the last handle is
-    /// dropped), parses its model description and loads its Co-Simulation binary.
+    /// dropped), parses its model description and loads its Co-Simulation binary. FMI 3.0
+    /// archives are refused here: [`super::AnyFmu::load`] takes either version.
     pub fn load(path: impl AsRef<Path>) -> Result<Fmu, MasterError> {
-        let path = path.as_ref();
-        let unpacked = tempfile::Builder::new()
-            .prefix("terrafmu-fmu-")
-            .tempdir()
-            .map_err(|source| MasterError::Io {
-                path: std::env::temp_dir().display().to_string(),
-                source,
-            })?;
-        unzip(path, unpacked.path())?;
+        Fmu::from_unpacked(Unpacked::open(path.as_ref())?)
+    }
 
-        let md_path = unpacked.path().join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&md_path).map_err(|e| MasterError::Archive {
-            path: path.display().to_string(),
-            message: format!("modelDescription.xml: {e}"),
-        })?;
-        let md = ModelDescription::parse(&xml)
-            .map_err(|e| MasterError::ModelDescription(e.to_string()))?;
-        if md.fmi_version != "2.0" {
+    pub(super) fn from_unpacked(unpacked: Unpacked) -> Result<Fmu, MasterError> {
+        let version = fmi_version(&unpacked.xml)?;
+        if version != "2.0" {
             return Err(MasterError::ModelDescription(format!(
-                "fmiVersion is {:?}; this master speaks FMI 2.0",
-                md.fmi_version
+                "fmiVersion is {version:?}; Fmu binds FMI 2.0 (AnyFmu loads FMI 2.0 and 3.0)"
             )));
         }
+        let md = ModelDescription::parse(&unpacked.xml)
+            .map_err(|e| MasterError::ModelDescription(e.to_string()))?;
         let cs = md.co_simulation.as_ref().ok_or_else(|| {
             MasterError::ModelDescription("no CoSimulation element: not a Co-Simulation FMU".into())
         })?;
@@ -116,34 +117,16 @@ impl Fmu {
             }
         }
 
-        let library_path = unpacked
-            .path()
-            .join("binaries")
-            .join(platform_folder()?)
-            .join(format!(
-                "{}.{}",
-                cs.model_identifier,
-                std::env::consts::DLL_EXTENSION
-            ));
-        if !library_path.is_file() {
-            return Err(MasterError::NoBinary(format!(
-                "{} is not in the archive",
-                library_path
-                    .strip_prefix(unpacked.path())
-                    .unwrap_or(&library_path)
-                    .display()
-            )));
-        }
-        let library = unsafe { open_library(&library_path) }.map_err(|e| MasterError::Library {
-            path: library_path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let library_path = unpacked.library(platform_folder()?, &cs.model_identifier)?;
+        let library =
+            unsafe { open_library(&library_path) }.map_err(|e| library_error(&library_path, e))?;
         let api =
             unsafe { Fmi2Api::load(&library) }.map_err(|m| MasterError::MissingFunctions {
                 path: library_path.display().to_string(),
+                standard: "FMI 2.0",
                 missing: m.0,
             })?;
-        let resource_uri = CString::new(file_uri(&unpacked.path().join("resources")))
+        let resource_uri = CString::new(file_uri(&unpacked.resources()))
             .map_err(|_| MasterError::InvalidArgument("temporary path contains NUL".into()))?;
         Ok(Fmu {
             shared: Arc::new(Shared {
@@ -163,7 +146,7 @@ impl Fmu {
 
     /// The directory the archive was unpacked into.
     pub fn unpacked_dir(&self) -> &Path {
-        self.shared.unpacked.path()
+        self.shared.unpacked.dir.path()
     }
 
     /// The `fmuResourceLocation` passed to `fmi2Instantiate`.

@@ -1,5 +1,6 @@
-use super::archive::encode_file_uri;
 use super::*;
+use crate::master::archive::{encode_file_uri, platform_folder, unzip};
+use crate::master::Value;
 
 #[test]
 fn file_uri_percent_encodes_like_fmpy() {
@@ -32,7 +33,7 @@ fn windows_paths_become_drive_letter_uris() {
 
 #[test]
 fn only_this_platforms_binaries_are_unpacked() {
-    let own = super::archive::platform_folder().unwrap();
+    let own = platform_folder().unwrap();
     let dir = tempfile::tempdir().unwrap();
     let fmu = dir.path().join("m.fmu");
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
