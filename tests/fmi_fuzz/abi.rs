@@ -11,9 +11,7 @@ use terrafmu::master::ffi::{
     Fmi2Api, Fmi2CallbackFunctions, Fmi2CallbackLogger, Fmi2StatusKind, Fmi2Type,
 };
 use terrafmu::master::logger::LogEnvironment;
-use terrafmu::master::model_description::{
-    Causality, Initial, ModelDescription, Variability, VariableType,
-};
+use terrafmu::master::model_description::{ModelDescription, VariableType};
 use terrafmu::master::Fmu;
 pub use terrafmu::master::Value;
 
@@ -89,46 +87,8 @@ impl Ty {
     }
 }
 
-/// One ScalarVariable with the standard's defaults resolved.
-#[derive(Debug, Clone)]
-pub struct Var {
-    pub name: String,
-    pub vr: u32,
-    pub ty: Ty,
-    pub enumeration: bool,
-    pub causality: Causality,
-    pub variability: Variability,
-    /// `initial` as declared or, when absent, the default of the standard's table for the
-    /// causality/variability pair; `None` where the standard defines no initial (inputs,
-    /// independent).
-    pub initial: Option<Initial>,
-    pub start: Option<Value>,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-    /// Enumeration items (empty for other types).
-    pub items: Vec<i32>,
-}
-
-impl Var {
-    /// Whether the fuzzer models the value: what a successful fmi2Set stores is what fmi2Get
-    /// returns (inputs and parameters; outputs and locals are computed).
-    pub fn tracked(&self) -> bool {
-        matches!(self.causality, Causality::Input | Causality::Parameter)
-    }
-}
-
-/// The standard's default for `initial` (FMI 2.0, the table of causality × variability).
-fn default_initial(c: Causality, v: Variability) -> Option<Initial> {
-    use Causality as C;
-    use Variability as V;
-    match (c, v) {
-        (C::Parameter, _) => Some(Initial::Exact),
-        (C::CalculatedParameter, _) => Some(Initial::Calculated),
-        (C::Input | C::Independent, _) => None,
-        (C::Output | C::Local, V::Constant) => Some(Initial::Exact),
-        (C::Output | C::Local, _) => Some(Initial::Calculated),
-    }
-}
+/// One variable with the standard's defaults resolved.
+pub type Var = super::var::Var<Ty>;
 
 pub struct Caps {
     pub get_set_state: bool,
@@ -247,7 +207,7 @@ fn variables(md: &ModelDescription) -> Vec<Var> {
                     vec![],
                 ),
             };
-            Var {
+            super::var::Var {
                 name: v.name.clone(),
                 vr: v.value_reference,
                 ty,
@@ -256,7 +216,7 @@ fn variables(md: &ModelDescription) -> Vec<Var> {
                 variability: v.variability,
                 initial: v
                     .initial
-                    .or_else(|| default_initial(v.causality, v.variability)),
+                    .or_else(|| super::var::default_initial(v.causality, v.variability)),
                 start,
                 min,
                 max,

@@ -4,7 +4,8 @@
 //! modelDescription (valid and invalid value references, values inside and outside the
 //! declared ranges, NaN and infinities).
 
-use super::abi::{Loaded, Ty, Value, Var};
+use super::abi::{Loaded, Ty, Var};
+use super::draw::*;
 use super::exec::{Exec, Inst};
 use super::model::{settable, St};
 use super::ops::*;
@@ -152,31 +153,14 @@ fn weights(st: St) -> &'static [(Kind, u32)] {
 
 /// The next operation of a sequence.
 pub fn next_op(ex: &Exec, rng: &mut Rng) -> Op {
-    let live: Vec<usize> = (0..INSTANCE_SLOTS)
-        .filter(|&s| ex.inst_view(s).is_some_and(|i| i.st != St::Fatal))
-        .collect();
-    let empty: Vec<usize> = (0..INSTANCE_SLOTS)
-        .filter(|&s| ex.inst_view(s).is_none())
-        .collect();
-    if !empty.is_empty() && (live.is_empty() || rng.chance(0.02)) {
-        if rng.chance(0.95) {
-            return instantiate(*rng.pick(&empty) as u8, rng);
+    match next(ex, rng, &ALL_KINDS, weights) {
+        Next::Instantiate(slot) => instantiate(slot, rng),
+        Next::Stray => stray(ex, rng),
+        Next::Call(slot, kind) => {
+            let inst = ex.inst_view(slot as usize);
+            build(kind, ex, Who::Slot(slot), inst, rng)
         }
-        return stray(ex, rng);
     }
-    if live.is_empty() || rng.chance(0.01) {
-        return stray(ex, rng);
-    }
-    let slot = *rng.pick(&live);
-    let inst = ex.inst_view(slot).expect("live");
-    let kind = if rng.chance(0.04) {
-        *rng.pick(&ALL_KINDS)
-    } else {
-        let w = weights(inst.st);
-        let ws: Vec<u32> = w.iter().map(|x| x.1).collect();
-        w[rng.weighted(&ws)].0
-    };
-    build(kind, ex, Who::Slot(slot as u8), Some(inst), rng)
 }
 
 /// A call on NULL or on memory that is no instance, or one of the instance-free functions.
@@ -192,17 +176,7 @@ fn stray(ex: &Exec, rng: &mut Rng) -> Op {
 }
 
 pub fn instantiate(slot: u8, rng: &mut Rng) -> Op {
-    let name = match rng.weighted(&[88, 3, 2, 2, 5]) {
-        0 => NameArg::Plain(format!("fuzz{slot}")),
-        1 => NameArg::Plain(String::new()),
-        2 => NameArg::Plain(" \t ".into()),
-        3 => NameArg::Null,
-        _ => NameArg::Plain(
-            rng.pick(&["a%sb%n%d", "ünï ∑ name", "x/y\\z", "n\u{7f}"])
-                .to_string()
-                .repeat(1 + rng.below(3) * 400),
-        ),
-    };
+    let name = instance_name(slot, rng);
     let guid = match rng.weighted(&[93, 3, 3, 1]) {
         0 => GuidArg::Own,
         1 => GuidArg::Foreign(rng.below(8) as u8),
@@ -425,30 +399,13 @@ fn build(kind: Kind, ex: &Exec, who: Who, inst: Option<&Inst>, rng: &mut Rng) ->
 
 fn setup(inst: Option<&Inst>, who: Who, rng: &mut Rng) -> Op {
     let _ = inst;
-    let start = match rng.weighted(&[80, 10, 5, 5]) {
-        0 => 0.0,
-        1 => rng.range(-10.0, 10.0),
-        2 => 1e9,
-        _ => *rng.pick(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]),
-    };
-    let stop = if rng.chance(0.9) {
-        start + *rng.pick(&[0.05, 0.5, 1.0, 10.0, 1000.0])
-    } else {
-        *rng.pick(&[start - 1.0, f64::NAN, f64::INFINITY])
-    };
+    let (start, stop) = start_and_stop(rng);
+    let (tol_defined, tol) = tolerance(rng);
     Op::SetupExperiment {
         who,
         args: Experiment {
-            tol_defined: match rng.weighted(&[70, 28, 2]) {
-                0 => 0,
-                1 => 1,
-                _ => 3,
-            },
-            tol: if rng.chance(0.85) {
-                *rng.pick(&[1e-6, 1e-4, 0.1])
-            } else {
-                *rng.pick(&[0.0, -1e-6, f64::NAN, f64::INFINITY])
-            },
+            tol_defined: i32::from(tol_defined),
+            tol,
             start,
             stop_defined: i32::from(rng.chance(0.5)),
             stop,
@@ -457,20 +414,7 @@ fn setup(inst: Option<&Inst>, who: Who, rng: &mut Rng) -> Op {
 }
 
 fn debug_logging(fmu: &Loaded, who: Who, rng: &mut Rng) -> Op {
-    let n = fmu.categories.len().max(1);
-    let cats = match rng.weighted(&[30, 62, 8]) {
-        0 => CatsArg::All,
-        1 => CatsArg::List(
-            (0..1 + rng.below(3))
-                .map(|_| match rng.weighted(&[90, 6, 4]) {
-                    0 => Cat::Declared(rng.below(n) as u8),
-                    1 => Cat::Unknown(rng.pick(&["logNonsense", "", "LOGALL"]).to_string()),
-                    _ => Cat::Null,
-                })
-                .collect(),
-        ),
-        _ => CatsArg::NullArray(1 + rng.below(3) as u8),
-    };
+    let cats = categories(fmu.categories.len(), rng);
     Op::SetDebugLogging {
         who,
         on: match rng.weighted(&[45, 50, 5]) {
@@ -480,33 +424,6 @@ fn debug_logging(fmu: &Loaded, who: Who, rng: &mut Rng) -> Op {
         },
         cats,
     }
-}
-
-/// Value references for a get/set of `ty`: mostly variables that pass `prefer`, some other
-/// variables of the type, some that are no variable of the type at all.
-fn vr_list(fmu: &Loaded, ty: Ty, rng: &mut Rng, prefer: impl Fn(&Var) -> bool) -> Vec<u32> {
-    let of_type: Vec<&Var> = fmu.vars_of(ty).collect();
-    let preferred: Vec<&Var> = of_type.iter().copied().filter(|v| prefer(v)).collect();
-    let n = match rng.weighted(&[70, 15, 5, 10]) {
-        0 => 1,
-        1 => 2 + rng.below(3),
-        2 => 0,
-        _ => preferred.len().max(1),
-    };
-    if n == preferred.len() && !preferred.is_empty() && rng.chance(0.8) {
-        return preferred.iter().map(|v| v.vr).collect();
-    }
-    (0..n)
-        .map(|_| match rng.weighted(&[85, 7, 4, 4]) {
-            0 if !preferred.is_empty() => rng.pick(&preferred).vr,
-            0 | 1 if !of_type.is_empty() => rng.pick(&of_type).vr,
-            2 if !fmu.vars.is_empty() => rng.pick(&fmu.vars).vr,
-            _ => {
-                let any = rng.next_u64() as u32;
-                *rng.pick(&[9999, u32::MAX, 12345, any])
-            }
-        })
-        .collect()
 }
 
 fn set_values(fmu: &Loaded, who: Who, st: St, rng: &mut Rng) -> Op {
@@ -556,123 +473,9 @@ fn set_values(fmu: &Loaded, who: Who, st: St, rng: &mut Rng) -> Op {
     }
 }
 
-fn start_of(v: &Var) -> f64 {
-    match v.start {
-        Some(Value::Real(x)) => x,
-        Some(Value::Integer(x)) => f64::from(x),
-        _ => 0.0,
-    }
-}
-
-/// A Real for any variable: near its start, inside or on the edge of [min, max], outside
-/// it, extreme magnitudes, NaN and infinities.
-fn real_value(v: &Var, rng: &mut Rng) -> f64 {
-    let start = start_of(v);
-    let (lo, hi) = (v.min.unwrap_or(f64::MIN), v.max.unwrap_or(f64::MAX));
-    match rng.weighted(&[50, 20, 8, 8, 7, 7]) {
-        0 => (start + (rng.unit() * 2.0 - 1.0) * start.abs().max(1.0) * 0.5).clamp(lo, hi),
-        1 if v.min.is_some() && v.max.is_some() => rng.range(lo, hi),
-        1 => (start * 10f64.powf(rng.range(-2.0, 2.0))).clamp(lo, hi),
-        2 => *rng.pick(&[v.min.unwrap_or(0.0), v.max.unwrap_or(0.0)]),
-        3 => match (v.min, v.max) {
-            (Some(m), _) if rng.chance(0.5) => m - (1.0 + m.abs()) * rng.unit().max(1e-3),
-            (_, Some(m)) => m + (1.0 + m.abs()) * rng.unit().max(1e-3),
-            _ => 1e6 * start.signum(),
-        },
-        4 => *rng.pick(&[0.0, -0.0, 1e-300, 5e-324, -1e300, 1e300, f64::MAX, 1e-12]),
-        _ => *rng.pick(&[f64::NAN, f64::INFINITY, f64::NEG_INFINITY]),
-    }
-}
-
-/// A Real input: mostly near its start (deep, successful steps), sometimes at the edges
-/// of what the physics accepts (zero, sign changes, large), sometimes anything.
-fn input_value(v: &Var, rng: &mut Rng) -> f64 {
-    let start = start_of(v);
-    match rng.weighted(&[75, 12, 13]) {
-        0 => start + (rng.unit() * 2.0 - 1.0) * start.abs().max(1.0) * 0.4,
-        1 => {
-            let scale = start.abs().max(1.0);
-            *rng.pick(&[
-                0.0,
-                -start,
-                -0.01 * scale,
-                -scale,
-                10.0 * scale,
-                1e3 * scale,
-            ])
-        }
-        _ => real_value(v, rng),
-    }
-}
-
-fn integer_value(v: &Var, rng: &mut Rng) -> i32 {
-    let start = start_of(v) as i32;
-    if !v.items.is_empty() && rng.chance(0.7) {
-        return *rng.pick(&v.items);
-    }
-    match rng.weighted(&[50, 15, 15, 8, 12]) {
-        0 => start.saturating_add(rng.below(7) as i32 - 3),
-        1 => v.min.map_or(0, |m| m as i32),
-        2 => v
-            .max
-            .map_or(start.saturating_add(1), |m| (m as i32).saturating_add(1)),
-        3 => v.min.map_or(-1, |m| (m as i32).saturating_sub(1)),
-        _ => *rng.pick(&[0, -1, 1000, i32::MAX, i32::MIN]),
-    }
-}
-
-fn string_value(fmu: &Loaded, v: Option<&Var>, rng: &mut Rng) -> Option<String> {
-    let start = match v.and_then(|v| v.start.clone()) {
-        Some(Value::String(s)) => s,
-        _ => String::new(),
-    };
-    match rng.weighted(&[35, 30, 10, 20, 5]) {
-        0 => Some(start),
-        1 if !fmu.known_names.is_empty() => Some(rng.pick(&fmu.known_names).clone()),
-        1 => Some(start),
-        2 => Some(String::new()),
-        3 => Some(
-            rng.pick(&[
-                "no-such-soil",
-                "%s%d%n",
-                "ünïcödé",
-                "a\0b",
-                "/nonexistent/setpoint.toml",
-                "soils.toml",
-                "  lete-sand  ",
-            ])
-            .repeat(if rng.chance(0.05) { 500 } else { 1 }),
-        ),
-        _ => None,
-    }
-}
-
 fn do_step(inst: Option<&Inst>, who: Who, rng: &mut Rng) -> Op {
     let has_stop = inst.is_some_and(|i| i.clock.stop.is_some());
-    let t = match rng.weighted(&[85, 5, 5, 5]) {
-        0 => TimeArg::Now,
-        1 => TimeArg::Drift(rng.range(-0.3, 0.3)),
-        2 => {
-            let sign = if rng.chance(0.5) { 1.0 } else { -1.0 };
-            TimeArg::Drift(sign * rng.range(3.0, 1e6))
-        }
-        _ => TimeArg::Abs(*rng.pick(&[0.0, -1.0, 1e9, f64::NAN, f64::INFINITY])),
-    };
-    let h = match rng.weighted(&[
-        78,
-        8,
-        6,
-        2,
-        if has_stop { 4 } else { 0 },
-        if has_stop { 2 } else { 0 },
-    ]) {
-        0 => StepArg::Abs(*rng.pick(&[1e-3, 1e-2, 0.05, 0.1, 0.5])),
-        1 => StepArg::Abs(*rng.pick(&[1.0, 10.0, 100.0])),
-        2 => StepArg::Abs(*rng.pick(&[0.0, -0.1, f64::NAN, f64::INFINITY, 5e-324, 1e-12])),
-        3 => StepArg::Abs(*rng.pick(&[1e6, 1e300])),
-        4 => StepArg::ToStop,
-        _ => StepArg::PastStop(rng.range(3.0, 100.0)),
-    };
+    let (t, h) = step_args(has_stop, rng);
     Op::DoStep {
         who,
         t,
@@ -682,37 +485,5 @@ fn do_step(inst: Option<&Inst>, who: Who, rng: &mut Rng) -> Op {
             1 => 1,
             _ => 9,
         },
-    }
-}
-
-fn occupied(inst: Option<&Inst>) -> Vec<u8> {
-    (0..STATE_SLOTS)
-        .filter(|&n| inst.is_some_and(|i| i.has_state(n)))
-        .map(|n| n as u8)
-        .collect()
-}
-
-/// Where a new FMU state goes: a free slot, over an existing state, or a NULL argument.
-fn dest(inst: Option<&Inst>, rng: &mut Rng) -> Dest {
-    let full = occupied(inst);
-    let free: Vec<u8> = (0..STATE_SLOTS as u8)
-        .filter(|n| !full.contains(n))
-        .collect();
-    match rng.weighted(&[65, 30, 5]) {
-        0 if !free.is_empty() => Dest::New(*rng.pick(&free)),
-        0 | 1 if !full.is_empty() => Dest::Overwrite(*rng.pick(&full)),
-        0 | 1 => Dest::New(*rng.pick(&free)),
-        _ => Dest::NullArg,
-    }
-}
-
-/// An existing FMU state (None if there is none), now and then NULL or no state at all.
-fn state_ref(inst: Option<&Inst>, rng: &mut Rng) -> Option<StRef> {
-    let full = occupied(inst);
-    match rng.weighted(&[90, 5, 5]) {
-        0 if !full.is_empty() => Some(StRef::Slot(*rng.pick(&full))),
-        0 => None,
-        1 => Some(StRef::Null),
-        _ => Some(StRef::Garbage),
     }
 }

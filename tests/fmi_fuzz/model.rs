@@ -113,17 +113,29 @@ pub fn settable(v: &Var, s: St) -> bool {
     }
 }
 
-/// A set of fmi2Status values as bits (1 << status).
-pub type Statuses = u8;
-pub const OK: Statuses = 1 << 0;
-pub const WARNING: Statuses = 1 << 1;
-pub const DISCARD: Statuses = 1 << 2;
-pub const ERROR: Statuses = 1 << 3;
-pub const FATAL: Statuses = 1 << 4;
-/// What a refused call may return.
-pub const REFUSED: Statuses = ERROR | FATAL;
-/// What a call that succeeded may return.
-pub const SUCCESS: Statuses = OK | WARNING;
+pub use super::oracles::{
+    statuses_text, Statuses, DISCARD, ERROR, FATAL, OK, REFUSED, SUCCESS, WARNING,
+};
+
+/// The state in which an instance steps (where the replay check starts).
+pub const STEPPING: St = St::StepComplete;
+
+/// FMI 2.0's names, for the shared oracles' messages.
+pub const VERSION: super::oracles::Version = super::oracles::Version {
+    prefix: "fmi2",
+    status_name,
+    test: "fmi_fuzz",
+    instance_label: "c",
+    silent_error: "fmi2Error/fmi2Fatal without an error message to the logger",
+    free_instance: "fmi2FreeInstance",
+    set_debug_logging: "fmi2SetDebugLogging",
+    get_fmu_state: "fmi2GetFMUstate",
+    set_fmu_state: "fmi2SetFMUstate",
+    free_fmu_state: "fmi2FreeFMUstate",
+    serialized_fmu_state_size: "fmi2SerializedFMUstateSize",
+    serialize_fmu_state: "fmi2SerializeFMUstate",
+    deserialize_fmu_state: "fmi2DeSerializeFMUstate",
+};
 
 pub fn status_name(s: i32) -> String {
     match s {
@@ -135,14 +147,6 @@ pub fn status_name(s: i32) -> String {
         5 => "fmi2Pending".into(),
         other => format!("{other} (not an fmi2Status)"),
     }
-}
-
-pub fn statuses_text(set: Statuses) -> String {
-    (0..5)
-        .filter(|s| set & (1 << s) != 0)
-        .map(status_name)
-        .collect::<Vec<_>>()
-        .join("|")
 }
 
 /// The statuses the standard lets a function return at all (fmi2Discard only where §2.1.3
