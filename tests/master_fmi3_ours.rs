@@ -165,3 +165,17 @@ fn a_system_of_mixed_versions_equals_the_all_fmi2_run_bit_for_bit() {
         );
     }
 }
+
+#[test]
+fn the_fmi3_descriptions_give_the_fmi2_units_through_their_float64_types() {
+    for id in IDS {
+        let two = AnyFmu::load(fmu(FmiVersion::Fmi2, id)).unwrap();
+        let three = AnyFmu::load(fmu(FmiVersion::Fmi3, id)).unwrap();
+        let (md2, md3) = (two.model_description(), three.model_description());
+        for v in &md2.model_variables.variables {
+            let w = md3.variable(&v.name).unwrap();
+            assert_eq!(v.unit(md2), w.unit(md3), "{id}.{}", v.name);
+            assert_eq!(w.real.as_ref().and_then(|r| r.unit.as_deref()), None);
+        }
+    }
+}

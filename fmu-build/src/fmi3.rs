@@ -5,7 +5,10 @@
 //! Real → Float64, Integer → Int32, Enumeration (an Int64 in FMI 3) → Enumeration with its
 //! type as an EnumerationType, Boolean and String alike (a String start becomes a `<Start>`
 //! element); the GUID becomes the instantiationToken; units, log categories and the
-//! default experiment are copied; ModelStructure's Unknowns become Output and
+//! default experiment are copied; a Real's unit and display unit move to a Float64Type of
+//! that pair (named after it: `N`, `m in mm`), which the Float64 names as its declaredType
+//! (valid FMI 3, and the form that importers with a strict schema of the variable element
+//! read: fmi-sim's refuses `unit` on a Float64); ModelStructure's Unknowns become Output and
 //! InitialUnknown elements whose dependencies are value references instead of 1-based
 //! indices; the capability flags take their FMI 3 names (providesAdjointDerivatives follows
 //! providesDirectionalDerivative: both come from the same partial derivatives), and FMI 3
@@ -99,6 +102,40 @@ fn pick<'a>(e: &'a Element, keys: &[&'a str]) -> Vec<(&'a str, &'a str)> {
         .collect()
 }
 
+/// The Float64Type a Real with a unit is declared as: named after its unit and display unit.
+fn unit_type_name(real: &Element) -> Option<String> {
+    let unit = real.attr("unit")?;
+    Some(match real.attr("displayUnit") {
+        Some(d) => format!("{unit} in {d}"),
+        None => unit.to_string(),
+    })
+}
+
+/// The Float64Types of the Reals' (unit, display unit) pairs, in order of first use:
+/// (name, unit, display unit).
+fn unit_types(vars: &[&Element]) -> Result<Vec<(String, String, Option<String>)>, String> {
+    let mut types: Vec<(String, String, Option<String>)> = Vec::new();
+    for v in vars {
+        let Some(real) = v.child("Real") else {
+            continue;
+        };
+        let Some(name) = unit_type_name(real) else {
+            continue;
+        };
+        if real.attr("declaredType").is_some() {
+            return Err(format!(
+                "{:?}: a Real with both a unit and a declaredType is not converted",
+                v.attr("name")
+            ));
+        }
+        if !types.iter().any(|t| t.0 == name) {
+            let unit = real.attr("unit").unwrap_or_default().to_string();
+            types.push((name, unit, real.attr("displayUnit").map(str::to_owned)));
+        }
+    }
+    Ok(types)
+}
+
 /// The FMI 3.0 modelDescription.xml for the FMI 2.0 one.
 pub fn model_description(fmi2_xml: &str) -> Result<String, String> {
     let md = parse(fmi2_xml)?;
@@ -189,9 +226,23 @@ pub fn model_description(fmi2_xml: &str) -> Result<String, String> {
         out.push_str("  </UnitDefinitions>\n\n");
     }
 
-    if let Some(types) = md.child("TypeDefinitions") {
+    let unit_types = unit_types(&vars)?;
+    let enumerations: Vec<&Element> = md
+        .child("TypeDefinitions")
+        .into_iter()
+        .flat_map(|t| t.all("SimpleType"))
+        .collect();
+    if !unit_types.is_empty() || !enumerations.is_empty() {
         out.push_str("  <TypeDefinitions>\n");
-        for t in types.all("SimpleType") {
+        for (name, unit, display) in &unit_types {
+            let mut a = vec![("name", name.as_str()), ("unit", unit.as_str())];
+            if let Some(d) = display {
+                a.push(("displayUnit", d.as_str()));
+            }
+            open(&mut out, "    ", "Float64Type", &a);
+            out.push_str("/>\n");
+        }
+        for t in enumerations {
             let items = t.child("Enumeration").ok_or_else(|| {
                 format!(
                     "SimpleType {:?}: only enumerations are converted",
@@ -271,18 +322,14 @@ pub fn model_description(fmi2_xml: &str) -> Result<String, String> {
                 "initial",
             ],
         );
+        let unit_type = (name3 == "Float64").then(|| unit_type_name(ty)).flatten();
+        match &unit_type {
+            Some(t) => a.push(("declaredType", t.as_str())),
+            None => a.extend(pick(ty, &["declaredType"])),
+        }
         a.extend(pick(
             ty,
-            &[
-                "declaredType",
-                "quantity",
-                "unit",
-                "displayUnit",
-                "relativeQuantity",
-                "min",
-                "max",
-                "nominal",
-            ],
+            &["quantity", "relativeQuantity", "min", "max", "nominal"],
         ));
         let start = ty.attr("start");
         if name3 != "String" {

@@ -1,6 +1,7 @@
 //! The FMI 3.0 modelDescription.xml of every FMU, as fmu-build writes it, says what the
 //! FMI 2.0 one says: every variable's name, value reference, causality, variability,
-//! initial, start, min, max, unit, display unit and declared type, the unit definitions,
+//! initial, start, min, max, unit, display unit and declared type (a Float64's unit and
+//! display unit are those of its Float64Type), the unit definitions,
 //! every output and initial unknown with its dependencies (indices in FMI 2, value
 //! references in FMI 3), the token and the capability flags. The two cannot drift: the
 //! FMI 3 XML is never written by hand, and this reads both back.
@@ -76,7 +77,30 @@ fn fmi2_variables(md: &Element) -> BTreeMap<u32, Fields> {
         .collect()
 }
 
+/// The Float64Types by name. Each carries a unit (and display unit) only: the conversion
+/// declares every Real with a unit as one, and nothing else.
+fn float_types(md: &Element) -> BTreeMap<String, &Element> {
+    let types: BTreeMap<String, &Element> = md
+        .child("TypeDefinitions")
+        .into_iter()
+        .flat_map(|t| t.all("Float64Type"))
+        .map(|t| (t.attr("name").unwrap().to_string(), t))
+        .collect();
+    for (name, t) in &types {
+        let keys: Vec<&str> = t.attrs.iter().map(|(k, _)| k.as_str()).collect();
+        assert!(
+            t.attr("unit").is_some()
+                && keys
+                    .iter()
+                    .all(|k| ["name", "unit", "displayUnit"].contains(k)),
+            "Float64Type {name}: {keys:?}"
+        );
+    }
+    types
+}
+
 fn fmi3_variables(md: &Element) -> BTreeMap<u32, Fields> {
+    let types = float_types(md);
     md.child("ModelVariables")
         .unwrap()
         .children
@@ -90,6 +114,18 @@ fn fmi3_variables(md: &Element) -> BTreeMap<u32, Fields> {
                 &v.name,
                 v,
             );
+            if v.name == "Float64" {
+                assert!(v.attr("unit").is_none() && v.attr("displayUnit").is_none());
+                if let Some(t) = v.attr("declaredType") {
+                    let t = types.get(t).unwrap_or_else(|| panic!("no Float64Type {t}"));
+                    f.insert("unit", t.attr("unit").unwrap().to_string());
+                    f.insert(
+                        "displayUnit",
+                        t.attr("displayUnit").unwrap_or("").to_string(),
+                    );
+                    f.insert("declaredType", String::new());
+                }
+            }
             let start = match v.name.as_str() {
                 "String" => v.child("Start").and_then(|s| s.attr("value")),
                 _ => v.attr("start"),
