@@ -1,5 +1,6 @@
-use super::archive::encode_file_uri;
 use super::*;
+use crate::master::archive::{encode_file_uri, platform_folder, unzip};
+use crate::master::Value;
 
 #[test]
 fn file_uri_percent_encodes_like_fmpy() {
@@ -32,7 +33,7 @@ fn windows_paths_become_drive_letter_uris() {
 
 #[test]
 fn only_this_platforms_binaries_are_unpacked() {
-    let own = super::archive::platform_folder().unwrap();
+    let own = platform_folder().unwrap();
     let dir = tempfile::tempdir().unwrap();
     let fmu = dir.path().join("m.fmu");
     let mut zip = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
@@ -151,7 +152,7 @@ fn load_err(entries: &[(&str, &str)]) -> MasterError {
 
 /// Where model M's binary for this master's platform is (`binaries/linux64/M.so` on x86-64 Linux).
 fn own_binary() -> String {
-    let own = super::archive::platform_folder().unwrap();
+    let own = crate::master::archive::platform_folder().unwrap();
     format!("binaries/{own}/M.{}", std::env::consts::DLL_EXTENSION)
 }
 
@@ -164,7 +165,7 @@ fn an_archive_without_this_platforms_binary_is_refused_by_name() {
 
 #[test]
 fn each_platform_has_its_folder_and_the_others_are_refused_listing_them() {
-    use super::archive::folder_for;
+    use crate::master::archive::folder_for;
     assert_eq!(folder_for("linux", "x86_64").unwrap(), "linux64");
     assert_eq!(folder_for("windows", "x86_64").unwrap(), "win64");
     assert_eq!(folder_for("linux", "aarch64").unwrap(), "aarch64-linux");
@@ -183,16 +184,25 @@ fn each_platform_has_its_folder_and_the_others_are_refused_listing_them() {
         assert!(message.contains(part), "{part} not in {message}");
     }
     #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
-    assert_eq!(super::archive::platform_folder().unwrap(), "linux64");
+    assert_eq!(
+        crate::master::archive::platform_folder().unwrap(),
+        "linux64"
+    );
     #[cfg(all(target_os = "linux", target_arch = "aarch64"))]
-    assert_eq!(super::archive::platform_folder().unwrap(), "aarch64-linux");
+    assert_eq!(
+        crate::master::archive::platform_folder().unwrap(),
+        "aarch64-linux"
+    );
     #[cfg(target_os = "macos")]
-    assert_eq!(super::archive::platform_folder().unwrap(), "darwin64");
+    assert_eq!(
+        crate::master::archive::platform_folder().unwrap(),
+        "darwin64"
+    );
 }
 
 #[test]
 fn an_archive_with_only_other_platforms_binaries_is_refused_naming_this_ones() {
-    let own = super::archive::platform_folder().unwrap();
+    let own = crate::master::archive::platform_folder().unwrap();
     let others: Vec<String> = [
         "linux64/M.so",
         "win64/M.dll",
