@@ -3,24 +3,31 @@
 //! (10 Real, 1 Integer, 1 Boolean); one direct iteration = `slip_ratio` + the load-driven
 //! closed form warm-started from the previous θ1, which is what the FMU computes in its
 //! doStep. The cold direct call (power-law guess every time) is printed for comparison.
+//! The same iterations through the FMI 3.0 archives (`target/fmu3/`: fmi3SetFloat64,
+//! fmi3DoStep, fmi3GetFloat64/Int32/Boolean) give the cost of FMI 3.0 against FMI 2.0.
 //!
 //! Run: `cargo run -p fmu-build --release && cargo bench --bench master_step`.
 //! Prints the median time per iteration of each (several alternating rounds, one run) and
-//! their ratio.
+//! their ratios.
 
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Instant;
-use terrafmu::master::{Fmu, InstanceOptions, Value};
+use terrafmu::master::{Fmu, Fmu3, InstanceOptions, Value};
 use terrafmu::terramechanics::{
     slip::DEFAULT_STANDSTILL_SPEED, slip_ratio, ModelKind, SoilLibrary, Wheel, WheelSoilModel,
 };
 
 fn fmu_path() -> PathBuf {
+    fmu_in("fmu", "TerraWheel")
+}
+
+/// `target/<folder>/<id>.fmu` (`fmu`: FMI 2.0, `fmu3`: FMI 3.0).
+fn fmu_in(folder: &str, id: &str) -> PathBuf {
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target"));
-    let p = target.join("fmu").join("TerraWheel.fmu");
+    let p = target.join(folder).join(format!("{id}.fmu"));
     assert!(
         p.is_file(),
         "{} is missing: run `cargo run -p fmu-build --release` first",
@@ -124,8 +131,29 @@ fn main() {
         "the bench must time the same computation in both paths"
     );
 
+    // The FMI 3.0 archive of the same FMU, in the same state: its first step gives the
+    // same drawbar pull, bitwise.
+    let fmu3 = Fmu3::load(fmu_in("fmu3", "TerraWheel")).expect("load the FMI 3.0 TerraWheel.fmu");
+    let inst3 = fmu3
+        .instantiate("bench", InstanceOptions::default())
+        .unwrap();
+    inst3.enter_initialization_mode(None, 0.0, None).unwrap();
+    inst3.exit_initialization_mode().unwrap();
+    let mut t3 = 0.0;
+    inst3.set_float64(&ins, &points[0]).unwrap();
+    inst3.do_step(t3, h, true).unwrap();
+    t3 += h;
+    let mut dp3 = [0.0];
+    inst3.get_float64(&real_outs[..1], &mut dp3).unwrap();
+    assert_eq!(
+        dp3[0].to_bits(),
+        (direct.drawbar_pull * ws.direction).to_bits(),
+        "the FMI 3.0 loop must time the same computation"
+    );
+
     let rounds = 15;
     let mut fmu_ns = Vec::new();
+    let mut fmu3_ns = Vec::new();
     let mut direct_ns = Vec::new();
     let mut cold_ns = Vec::new();
     let mut previous = Some(direct.entry_angle);
@@ -141,6 +169,18 @@ fn main() {
             black_box((&y, &yi, &yb));
         }
         fmu_ns.push(start.elapsed().as_nanos() as f64 / points.len() as f64);
+
+        let start = Instant::now();
+        for p in &points {
+            inst3.set_float64(&ins, p).unwrap();
+            inst3.do_step(t3, h, true).unwrap();
+            t3 += h;
+            inst3.get_float64(&real_outs, &mut y).unwrap();
+            inst3.get_int32(&[phase], &mut yi).unwrap();
+            inst3.get_boolean(&[immobilised], &mut yb).unwrap();
+            black_box((&y, &yi, &yb));
+        }
+        fmu3_ns.push(start.elapsed().as_nanos() as f64 / points.len() as f64);
 
         let start = Instant::now();
         for p in &points {
@@ -184,8 +224,16 @@ fn main() {
             .unwrap()
             .value_reference,
     );
+    let trivial3 = Fmu3::load(fmu_in("fmu3", "Trivial")).expect("load the FMI 3.0 Trivial.fmu");
+    let ti3 = trivial3
+        .instantiate("bench", InstanceOptions::default())
+        .unwrap();
+    ti3.enter_initialization_mode(None, 0.0, None).unwrap();
+    ti3.exit_initialization_mode().unwrap();
     let mut tt = 0.0;
+    let mut tt3 = 0.0;
     let mut trivial_ns = Vec::new();
+    let mut trivial3_ns = Vec::new();
     let mut yy = [0.0];
     for _ in 0..rounds {
         let start = Instant::now();
@@ -197,9 +245,20 @@ fn main() {
             black_box(&yy);
         }
         trivial_ns.push(start.elapsed().as_nanos() as f64 / points.len() as f64);
+
+        let start = Instant::now();
+        for p in &points {
+            ti3.set_float64(&[u], &p[..1]).unwrap();
+            ti3.do_step(tt3, h, true).unwrap();
+            tt3 += h;
+            ti3.get_float64(&[yv], &mut yy).unwrap();
+            black_box(&yy);
+        }
+        trivial3_ns.push(start.elapsed().as_nanos() as f64 / points.len() as f64);
     }
 
     let (f, d, tr) = (median(fmu_ns), median(direct_ns), median(trivial_ns));
+    let (f3, tr3) = (median(fmu3_ns), median(trivial3_ns));
     let cold = median(cold_ns);
     println!(
         "Trivial through the master:     {tr:.0} ns per step (set 1 input + doStep + get 1 output)"
@@ -215,5 +274,11 @@ fn main() {
         f / d,
         1e9 / f,
         1e9 / d
+    );
+    println!(
+        "FMI 3.0 through the master:    TerraWheel {f3:.0} ns, Trivial {tr3:.0} ns per step; \
+         FMI 3.0/FMI 2.0 = {:.3} (TerraWheel), {:.3} (Trivial)",
+        f3 / f,
+        tr3 / tr
     );
 }
