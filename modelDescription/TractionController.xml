@@ -159,6 +159,22 @@
       <Boolean start="false"/></ScalarVariable>
     <!-- 56 --><ScalarVariable name="wheel_inertia" valueReference="131" causality="parameter" variability="fixed" initial="exact" description="Spin inertia J of the driven wheel (kg.m2): with the slip estimated from angular_velocity and forward_velocity, the slip is regulated only above 2*h*G*rs/J (below it a one-step delayed spin-soil coupling chatters); 0 = always">
       <Real unit="kg.m2" start="0.1" min="0.0" max="10000.0"/></ScalarVariable>
+    <!-- 57 --><ScalarVariable name="setpoint_slip_input" valueReference="30" causality="input" variability="continuous" description="Slip setpoint s* (1) when use_setpoint_inputs, e.g. TerrainEstimator's setpoint_slip; below high_sinkage_slip">
+      <Real start="0.2"/></ScalarVariable>
+    <!-- 58 --><ScalarVariable name="setpoint_load_input" valueReference="31" causality="input" variability="continuous" description="Load W* of the optimum (N) when use_setpoint_inputs; [0, 1e7]">
+      <Real unit="N" start="36.75"/></ScalarVariable>
+    <!-- 59 --><ScalarVariable name="setpoint_torque_input" valueReference="32" causality="input" variability="continuous" description="Torque T* at the optimum (N.m) when use_setpoint_inputs; [-1e5, 1e5]">
+      <Real unit="N.m" start="1.4"/></ScalarVariable>
+    <!-- 60 --><ScalarVariable name="setpoint_drawbar_pull_input" valueReference="33" causality="input" variability="continuous" description="Drawbar pull DP* at the optimum (N) when use_setpoint_inputs; [-1e7, 1e7]">
+      <Real unit="N" start="8.0"/></ScalarVariable>
+    <!-- 61 --><ScalarVariable name="setpoint_tractive_efficiency_input" valueReference="34" causality="input" variability="continuous" description="TE* at the optimum (1) when use_setpoint_inputs; [-10, 10]">
+      <Real start="0.7421714285714286"/></ScalarVariable>
+    <!-- 62 --><ScalarVariable name="setpoint_dynamic_traction_ratio_input" valueReference="35" causality="input" variability="continuous" description="DTR* at the optimum (1) when use_setpoint_inputs; [-10, 10]">
+      <Real start="0.21768707482993196"/></ScalarVariable>
+    <!-- 63 --><ScalarVariable name="setpoint_torque_slip_gradient_input" valueReference="36" causality="input" variability="continuous" description="Plant gain G* = dT/ds at the optimum and W* (N.m per unit slip) when use_setpoint_inputs; [0, 1e6], 0 = unknown">
+      <Real unit="N.m" start="5.0"/></ScalarVariable>
+    <!-- 64 --><ScalarVariable name="use_setpoint_inputs" valueReference="132" causality="parameter" variability="fixed" initial="exact" description="Read the setpoint from the setpoint_*_input inputs at every step, e.g. connected to a TerrainEstimator's setpoint_* outputs; setpoint_file must then be empty (false: the setpoint_* parameters or setpoint_file)">
+      <Boolean start="false"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

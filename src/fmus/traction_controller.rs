@@ -36,9 +36,70 @@ struct Snapshot {
     state: ControllerState,
     out: Command,
     initialized: bool,
-    /// the parameters in use since initialization (the setpoint file's optimum resolved)
+    /// the parameters in use since initialization (the setpoint file's optimum resolved,
+    /// or the setpoint inputs of the last step)
     #[serde(default)]
     resolved: Option<ControllerParams>,
+    #[serde(default)]
+    use_setpoint_inputs: bool,
+    /// the setpoint_*_input values, in the order of `SETPOINT_INPUTS`
+    #[serde(default)]
+    setpoint_inputs: [f64; 7],
+}
+
+/// The setpoint inputs and the `Setpoint` field each one carries.
+const SETPOINT_INPUTS: [(u32, &str, &str); 7] = [
+    (
+        vr::SETPOINT_SLIP_INPUT,
+        "setpoint.slip",
+        "setpoint_slip_input",
+    ),
+    (
+        vr::SETPOINT_LOAD_INPUT,
+        "setpoint.load",
+        "setpoint_load_input",
+    ),
+    (
+        vr::SETPOINT_TORQUE_INPUT,
+        "setpoint.torque",
+        "setpoint_torque_input",
+    ),
+    (
+        vr::SETPOINT_DRAWBAR_PULL_INPUT,
+        "setpoint.drawbar_pull",
+        "setpoint_drawbar_pull_input",
+    ),
+    (
+        vr::SETPOINT_TRACTIVE_EFFICIENCY_INPUT,
+        "setpoint.tractive_efficiency",
+        "setpoint_tractive_efficiency_input",
+    ),
+    (
+        vr::SETPOINT_DYNAMIC_TRACTION_RATIO_INPUT,
+        "setpoint.dynamic_traction_ratio",
+        "setpoint_dynamic_traction_ratio_input",
+    ),
+    (
+        vr::SETPOINT_TORQUE_SLIP_GRADIENT_INPUT,
+        "setpoint.torque_slip_gradient",
+        "setpoint_torque_slip_gradient_input",
+    ),
+];
+
+fn setpoint_input_index(r: u32) -> Option<usize> {
+    SETPOINT_INPUTS.iter().position(|&(v, _, _)| v == r)
+}
+
+fn setpoint_of_inputs(x: &[f64; 7]) -> Setpoint {
+    Setpoint {
+        slip: x[0],
+        load: x[1],
+        torque: x[2],
+        drawbar_pull: x[3],
+        tractive_efficiency: x[4],
+        dynamic_traction_ratio: x[5],
+        torque_slip_gradient: x[6],
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -48,8 +109,14 @@ pub struct TractionControllerFmu {
     ctrl: Option<TractionController>,
 }
 
-/// The modelDescription variable that sets a `ControllerParams` field.
-fn variable_of_field(field: &str) -> &str {
+/// The modelDescription variable that sets a `ControllerParams` field (a setpoint input
+/// when `inputs`).
+fn variable_of_field(field: &str, inputs: bool) -> &str {
+    if inputs {
+        if let Some(&(_, _, name)) = SETPOINT_INPUTS.iter().find(|&&(_, f, _)| f == field) {
+            return name;
+        }
+    }
     match field {
         "shearing_radius" => "wheel_radius + lug_shearing_coefficient*lug_height",
         "setpoint.slip" => "slip_setpoint",
@@ -84,6 +151,21 @@ fn idle_command() -> Command {
     }
 }
 
+/// A refusal of the parameters, naming the variable that gave the value.
+fn describe(e: ControlError, inputs: bool) -> String {
+    match e {
+        ControlError::InvalidParameter {
+            field,
+            value,
+            range,
+        } => format!(
+            "{} = {value} is outside {range}",
+            variable_of_field(field, inputs)
+        ),
+        other => other.to_string(),
+    }
+}
+
 impl TractionControllerFmu {
     fn measurement(&self) -> Measurement {
         let s = &self.snap;
@@ -98,12 +180,21 @@ impl TractionControllerFmu {
         }
     }
 
-    /// Parameters with rs from the wheel geometry and the setpoint from the file, if given.
+    /// Parameters with rs from the wheel geometry and the setpoint from the inputs or the
+    /// file, if given.
     fn resolved_params(&self) -> Result<ControllerParams, String> {
         let s = &self.snap;
         let mut p = s.params;
         p.shearing_radius = s.radius + s.lug_coefficient * s.lug_height;
-        if !s.setpoint_file.is_empty() {
+        if s.use_setpoint_inputs {
+            if !s.setpoint_file.is_empty() {
+                return Err(format!(
+                    "setpoint_file = '{}' and use_setpoint_inputs = true both give the setpoint; empty setpoint_file or clear use_setpoint_inputs",
+                    s.setpoint_file
+                ));
+            }
+            p.setpoint = setpoint_of_inputs(&s.setpoint_inputs);
+        } else if !s.setpoint_file.is_empty() {
             let given = Path::new(&s.setpoint_file);
             let path = match (&self.resources, given.is_relative()) {
                 (Some(dir), true) => dir.join(given),
@@ -112,15 +203,23 @@ impl TractionControllerFmu {
             p.setpoint =
                 Setpoint::from_file_over(&path, &s.params.setpoint).map_err(|e| e.to_string())?;
         }
-        p.validate().map_err(|e| match e {
-            ControlError::InvalidParameter {
-                field,
-                value,
-                range,
-            } => format!("{} = {value} is outside {range}", variable_of_field(field)),
-            other => other.to_string(),
-        })?;
+        p.validate()
+            .map_err(|e| describe(e, s.use_setpoint_inputs))?;
         Ok(p)
+    }
+
+    /// The parameters in use with the setpoint of the inputs, validated; None when the
+    /// setpoint is not read from the inputs.
+    fn params_with_setpoint_inputs(
+        &self,
+        ctrl: &TractionController,
+    ) -> Option<Result<ControllerParams, String>> {
+        let s = &self.snap;
+        s.use_setpoint_inputs.then(|| {
+            let mut p = *ctrl.params();
+            p.setpoint = setpoint_of_inputs(&s.setpoint_inputs);
+            p.validate().map(|()| p).map_err(|e| describe(e, true))
+        })
     }
 
     fn setpoint_mut(&mut self) -> &mut Setpoint {
@@ -206,6 +305,8 @@ impl CoSimModel for TractionControllerFmu {
                 out: idle_command(),
                 initialized: false,
                 resolved: None,
+                use_setpoint_inputs: false,
+                setpoint_inputs: SETPOINT_INPUTS.map(|(v, _, _)| r(v)),
             },
             ctrl: None,
         })
@@ -215,6 +316,9 @@ impl CoSimModel for TractionControllerFmu {
         let s = &self.snap;
         let p = &s.params;
         let o = &s.out;
+        if let Some(i) = setpoint_input_index(r) {
+            return Some(s.setpoint_inputs[i]);
+        }
         Some(match r {
             vr::ANGULAR_VELOCITY => s.inputs[0],
             vr::FORWARD_VELOCITY => s.inputs[1],
@@ -287,6 +391,7 @@ impl CoSimModel for TractionControllerFmu {
             vr::USE_DRAWBAR_PULL => s.use_pull,
             vr::USE_MEASURED_TORQUE => s.use_torque,
             vr::USE_MEASURED_SLIP => s.use_slip,
+            vr::USE_SETPOINT_INPUTS => s.use_setpoint_inputs,
             _ => return None,
         })
     }
@@ -297,6 +402,10 @@ impl CoSimModel for TractionControllerFmu {
 
     fn set_real(&mut self, r: u32, value: f64) -> Result<(), String> {
         let s = &mut self.snap;
+        if let Some(i) = setpoint_input_index(r) {
+            s.setpoint_inputs[i] = value;
+            return Ok(());
+        }
         match r {
             vr::ANGULAR_VELOCITY => s.inputs[0] = value,
             vr::FORWARD_VELOCITY => s.inputs[1] = value,
@@ -350,6 +459,7 @@ impl CoSimModel for TractionControllerFmu {
             vr::USE_DRAWBAR_PULL => s.use_pull = value,
             vr::USE_MEASURED_TORQUE => s.use_torque = value,
             vr::USE_MEASURED_SLIP => s.use_slip = value,
+            vr::USE_SETPOINT_INPUTS => s.use_setpoint_inputs = value,
             _ => return Err("not a settable Boolean of TractionController".into()),
         }
         Ok(())
@@ -394,14 +504,31 @@ impl CoSimModel for TractionControllerFmu {
     fn do_step(&mut self, _t: f64, h: f64, log: &Logger) -> Outcome {
         let m = self.measurement();
         let enable = self.snap.enable;
-        let Some(ctrl) = self.ctrl.as_mut() else {
+        let Some(ctrl) = self.ctrl.as_ref() else {
             return Outcome::Error("doStep before initialization".into());
         };
-        match ctrl.step(&m, h, enable) {
+        // A refused setpoint leaves controller and state as they were: the step is
+        // discarded before anything moves.
+        let params = match self.params_with_setpoint_inputs(ctrl) {
+            Some(Ok(p)) => Some(p),
+            Some(Err(e)) => {
+                return Outcome::Discard(format!("{e}; outputs keep their last values"))
+            }
+            None => None,
+        };
+        let mut next = ctrl.clone();
+        if let Some(p) = params {
+            next = TractionController::restore(p, *ctrl.state());
+        }
+        match next.step(&m, h, enable) {
             Ok(cmd) => {
                 let before = self.snap.out;
-                self.snap.state = *ctrl.state();
+                self.snap.state = *next.state();
+                if params.is_some() {
+                    self.snap.resolved = Some(*next.params());
+                }
                 self.snap.out = cmd;
+                self.ctrl = Some(next);
                 self.log_changes(&before, log);
                 Outcome::Ok
             }
