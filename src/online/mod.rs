@@ -12,6 +12,7 @@
 pub mod adaptive;
 pub mod faults;
 pub mod noise;
+pub mod observer;
 pub mod sensors;
 pub mod slip_filter;
 pub mod terrain;
@@ -21,6 +22,7 @@ mod tests;
 
 pub use adaptive::{AdaptiveSetpoint, AdaptiveSetpointConfig, Objective};
 pub use faults::{Fault, FaultInjector, FaultKind, Signal};
+pub use observer::{Observation, ObserverConfig, WheelObserver};
 pub use sensors::{Readings, SensorSuite, SensorSuiteSpec, Truth};
 pub use slip_filter::{SlipEstimate, SlipFilter, SlipFilterConfig};
 pub use terrain::{TerrainEstimate, TerrainEstimator, TerrainEstimatorConfig, TerrainSample};

@@ -1,12 +1,11 @@
 //! Sensor faults drawn by proptest: whatever the faults, every estimator output is finite
 //! and inside its stated bounds.
 
-use super::identification::{config, detuned, nominal_load};
+use super::identification::{detuned, nominal_load};
 use super::slip::Motion;
-use crate::online::adaptive::{AdaptiveSetpoint, AdaptiveSetpointConfig, Objective};
+use crate::online::adaptive::Objective;
+use crate::online::observer::{ObserverConfig, WheelObserver};
 use crate::online::sensors::{SensorSuite, SensorSuiteSpec};
-use crate::online::slip_filter::{SlipFilter, SlipFilterConfig};
-use crate::online::terrain::{TerrainEstimator, TerrainSample};
 use crate::online::{Fault, FaultInjector, FaultKind, Signal};
 use crate::terramechanics::{ClosedForm, SoilLibrary, Wheel, WheelSoilModel};
 use proptest::prelude::*;
@@ -44,18 +43,15 @@ proptest! {
         let soil = SoilLibrary::builtin().get("lete-sand").unwrap();
         let mut motion = Motion::new();
         let mut sensors = SensorSuite::new(spec).unwrap();
-        let slip_config = SlipFilterConfig::for_sensors(&spec, motion.rs);
-        let mut filter = SlipFilter::new(slip_config).unwrap();
-        let terrain_config = config(detuned(&soil));
-        let boxes = terrain_config.parameters.clone();
-        let mut terrain = TerrainEstimator::new(terrain_config).unwrap();
         let load = nominal_load();
         let objective = Objective::MaxTractiveEfficiency { max_slip: 0.4 };
-        let initial = crate::online::adaptive::optimum(&wheel, &detuned(&soil), load, objective).unwrap();
-        let mut adaptive = AdaptiveSetpoint::new(AdaptiveSetpointConfig::new(wheel, load, objective), initial).unwrap();
+        let config = ObserverConfig::for_sensors(&spec, wheel, detuned(&soil), load, objective);
+        let boxes = config.terrain.parameters.clone();
+        let speed_limit = config.slip_filter.speed_limit;
+        let initial = config.prior_optimum().unwrap();
+        let mut observer = WheelObserver::new(config, initial).unwrap();
         let mut injector = FaultInjector::new(faults);
         let h = 1e-3;
-        let mut last_terrain = 0.0;
         for k in 1..=8000 {
             let t = k as f64 * h;
             let mut truth = motion.at(t);
@@ -63,34 +59,20 @@ proptest! {
             (truth.torque, truth.drawbar_pull, truth.sinkage) = (q.torque, q.drawbar_pull, q.sinkage);
             let mut r = sensors.read(&truth);
             injector.apply(t, &mut r);
-            let e = filter.step(h, &r).unwrap();
+            let o = observer.step(h, &r, load).unwrap();
+            let e = o.slip;
             for v in [e.slip, e.slip_std, e.slip_lower, e.slip_upper, e.speed, e.speed_std, e.wheel_speed, e.acceleration_bias] {
                 prop_assert!(v.is_finite(), "{e:?}");
             }
             prop_assert!(e.slip.abs() <= 1.0 && e.slip_lower <= e.slip && e.slip <= e.slip_upper);
-            prop_assert!(e.speed.abs() <= slip_config.speed_limit);
-            // the identification at 100 Hz, on whatever arrived
-            if k % 10 == 0 {
-                let sample = TerrainSample {
-                    load,
-                    slip: e.slip,
-                    slip_std: e.slip_std,
-                    torque: r.torque,
-                    drawbar_pull: r.drawbar_pull,
-                    sinkage: r.sinkage,
-                };
-                let est = terrain.update(t - last_terrain, &sample);
-                last_terrain = t;
-                prop_assert!(est.soil.validate().is_ok(), "{:?}", est.soil);
-                for (spec, &(p, v, sd, lo, hi)) in boxes.iter().zip(&est.parameters) {
-                    prop_assert!(v.is_finite() && sd.is_finite() && lo.is_finite() && hi.is_finite());
-                    prop_assert!(spec.min <= v * (1.0 + 1e-12) && v <= spec.max * (1.0 + 1e-12), "{} {v}", p.name());
-                }
-                if k % 500 == 0 {
-                    let sp = adaptive.update(0.5, &est);
-                    prop_assert!(sp.validate().is_ok(), "{sp:?}");
-                }
+            prop_assert!(e.speed.abs() <= speed_limit);
+            let est = &o.terrain;
+            prop_assert!(est.soil.validate().is_ok(), "{:?}", est.soil);
+            for (spec, &(p, v, sd, lo, hi)) in boxes.iter().zip(&est.parameters) {
+                prop_assert!(v.is_finite() && sd.is_finite() && lo.is_finite() && hi.is_finite());
+                prop_assert!(spec.min <= v * (1.0 + 1e-12) && v <= spec.max * (1.0 + 1e-12), "{} {v}", p.name());
             }
+            prop_assert!(o.setpoint.validate().is_ok(), "{:?}", o.setpoint);
         }
     }
 }
