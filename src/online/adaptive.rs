@@ -246,8 +246,9 @@ impl AdaptiveSetpointConfig {
     }
 }
 
-/// The setpoint held for the controller, following the identified soil.
-#[derive(Debug, Clone)]
+/// The setpoint held for the controller, following the identified soil. Serializable: read
+/// back, it continues bit for bit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AdaptiveSetpoint {
     config: AdaptiveSetpointConfig,
     /// what the controller is given
@@ -257,6 +258,7 @@ pub struct AdaptiveSetpoint {
     target: Setpoint,
     /// progress of the move, 0 → 1
     progress: f64,
+    #[serde(with = "super::serde_f64")]
     since_recompute: f64,
     adoptions: u64,
 }

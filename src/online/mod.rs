@@ -14,6 +14,7 @@ pub mod faults;
 pub mod noise;
 pub mod observer;
 pub mod sensors;
+mod serde_f64;
 pub mod slip_filter;
 pub mod terrain;
 
@@ -23,7 +24,7 @@ mod tests;
 pub use adaptive::{AdaptiveSetpoint, AdaptiveSetpointConfig, Objective};
 pub use faults::{Fault, FaultInjector, FaultKind, Signal};
 pub use observer::{Observation, ObserverConfig, WheelObserver};
-pub use sensors::{Readings, SensorSuite, SensorSuiteSpec, Truth};
+pub use sensors::{Readings, SampleClock, SensorSuite, SensorSuiteSpec, Truth};
 pub use slip_filter::{SlipEstimate, SlipFilter, SlipFilterConfig};
 pub use terrain::{TerrainEstimate, TerrainEstimator, TerrainEstimatorConfig, TerrainSample};
 

@@ -68,7 +68,7 @@ impl ObserverConfig {
 }
 
 /// What the chain knows after a step.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Observation {
     pub slip: SlipEstimate,
     pub terrain: TerrainEstimate,
@@ -77,8 +77,8 @@ pub struct Observation {
 }
 
 /// The three stages for one wheel. Deterministic: the same readings give the same
-/// observations.
-#[derive(Debug, Clone)]
+/// observations. Serializable: read back, it continues bit for bit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WheelObserver {
     config: ObserverConfig,
     slip: SlipFilter,
@@ -92,7 +92,7 @@ pub struct WheelObserver {
 
 /// Samples of the identification's channels that arrived since its last update; the
 /// newest of each is used.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 struct Pending {
     torque: Option<f64>,
     drawbar_pull: Option<f64>,

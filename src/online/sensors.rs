@@ -370,7 +370,7 @@ pub struct Readings {
 
 /// When a channel samples: at t0, t0 + 1/rate, …; a caller stepping coarser than the
 /// period gets one sample per step (late samples are not queued).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Clock {
     period: f64,
     next_due: Option<f64>,
@@ -401,6 +401,58 @@ impl Clock {
                 self.next_due = Some(time + self.period);
                 true
             }
+        }
+    }
+}
+
+/// When each channel of a suite samples, without its sensor model: for measurements that
+/// arrive already formed (an FMU's inputs), each kept only on the steps its channel is due,
+/// by the clocks a [`SensorSuite`] of the same spec runs. A channel the spec does not fit
+/// never samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SampleClock {
+    wheel_speed: Clock,
+    torque: Clock,
+    specific_force: Clock,
+    pitch: Clock,
+    ground_speed: Option<Clock>,
+    sinkage: Option<Clock>,
+    drawbar_pull: Option<Clock>,
+}
+
+impl SampleClock {
+    pub fn new(spec: &SensorSuiteSpec) -> Self {
+        let ground_rate = match spec.ground_speed {
+            Some(GroundSpeedSpec::Visual { rate, .. }) => Some(rate),
+            Some(GroundSpeedSpec::FifthWheel { rate, .. }) => Some(rate),
+            None => None,
+        };
+        SampleClock {
+            wheel_speed: Clock::new(spec.encoder.rate),
+            torque: Clock::new(spec.motor_current.current.rate),
+            specific_force: Clock::new(spec.imu.acceleration.rate),
+            pitch: Clock::new(spec.imu.pitch.rate),
+            ground_speed: ground_rate.map(Clock::new),
+            sinkage: spec.sinkage.map(|c| Clock::new(c.rate)),
+            drawbar_pull: spec.drawbar_pull.map(|c| Clock::new(c.rate)),
+        }
+    }
+
+    /// The values of `current` (each channel's latest measurement, None = none) whose
+    /// channel is due at `time`.
+    pub fn sample(&mut self, time: f64, current: &Readings) -> Readings {
+        fn due(clock: Option<&mut Clock>, time: f64, x: Option<f64>) -> Option<f64> {
+            let due = clock.is_some_and(|c| c.due(time));
+            x.filter(|_| due)
+        }
+        Readings {
+            wheel_speed: due(Some(&mut self.wheel_speed), time, current.wheel_speed),
+            torque: due(Some(&mut self.torque), time, current.torque),
+            specific_force: due(Some(&mut self.specific_force), time, current.specific_force),
+            pitch: due(Some(&mut self.pitch), time, current.pitch),
+            ground_speed: due(self.ground_speed.as_mut(), time, current.ground_speed),
+            sinkage: due(self.sinkage.as_mut(), time, current.sinkage),
+            drawbar_pull: due(self.drawbar_pull.as_mut(), time, current.drawbar_pull),
         }
     }
 }

@@ -222,7 +222,7 @@ impl SlipFilterConfig {
 }
 
 /// The slip and what it was formed from, with spreads. Every field finite.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SlipEstimate {
     /// slip ŝ ∈ [−1, 1] (–)
     pub slip: f64,
@@ -244,7 +244,7 @@ pub struct SlipEstimate {
 }
 
 /// Gating and stuck detection of one measured channel.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 struct Gatekeeper {
     rejected_in_a_row: u32,
     last_value: Option<f64>,
@@ -280,8 +280,9 @@ impl Gatekeeper {
     }
 }
 
-/// The fusion filter of one wheel. Deterministic; no allocation per step.
-#[derive(Debug, Clone)]
+/// The fusion filter of one wheel. Deterministic; no allocation per step. Serializable
+/// (for a saved simulation state): a filter read back continues bit for bit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SlipFilter {
     config: SlipFilterConfig,
     /// [v, b]
@@ -292,8 +293,10 @@ pub struct SlipFilter {
     omega_seen: bool,
     /// the held IMU input u = f − g sin θ (m/s²) and its age (s)
     input: f64,
+    #[serde(with = "super::serde_f64")]
     input_age: f64,
     pitch: f64,
+    #[serde(with = "super::serde_f64")]
     since_ground_speed: f64,
     ground: Gatekeeper,
     wheel: Gatekeeper,

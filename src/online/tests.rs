@@ -8,3 +8,4 @@ mod faults;
 mod identification;
 mod sensors;
 mod slip;
+mod state;

@@ -38,7 +38,7 @@ pub use config::{ParameterSpec, TerrainEstimatorConfig, TerrainParameter};
 
 use super::OnlineError;
 use crate::terramechanics::{ClosedForm, Soil, WheelSoilModel};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Most parameters estimated at once.
 const MAX_PARAMETERS: usize = 5;
@@ -58,7 +58,7 @@ pub struct TerrainSample {
 }
 
 /// The identified soil with its confidence. Every field finite.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TerrainEstimate {
     /// the prior with the estimated parameters in place
     pub soil: Soil,
@@ -78,8 +78,8 @@ pub struct TerrainEstimate {
     pub largest_std_ratio: f64,
 }
 
-/// The parameter filter. Deterministic.
-#[derive(Debug, Clone)]
+/// The parameter filter. Deterministic. Serializable: read back, it continues bit for bit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TerrainEstimator {
     config: TerrainEstimatorConfig,
     n: usize,

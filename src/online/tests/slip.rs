@@ -6,6 +6,7 @@ use crate::terramechanics::Wheel;
 /// The true motion: v = 0.1 + 0.05 sin(0.5 t) m/s, slip 0.15 + 0.1 sin(0.3 t), pitch
 /// 0.1 + 0.05 sin(0.2 t) rad; ω = v/(rs (1 − s)). Sampled every `dt`, the wheel angle and
 /// the position integrated by the trapezoidal rule.
+#[derive(Clone)]
 pub(super) struct Motion {
     pub rs: f64,
     angle: f64,
