@@ -6,15 +6,7 @@ mod common;
 use terrafmu::master::{Fmi2Status, Fmu, Instance, InstanceOptions, MasterError, Value};
 
 fn load() -> Fmu {
-    let p = common::target_dir()
-        .join("fmu")
-        .join("TractionController.fmu");
-    assert!(
-        p.is_file(),
-        "{} is missing: run `cargo run -p fmu-build --release` first",
-        p.display()
-    );
-    Fmu::load(p).unwrap()
+    common::load_fmu("TractionController")
 }
 
 /// The setpoint parameters and the inputs that carry the same field.

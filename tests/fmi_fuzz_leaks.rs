@@ -25,10 +25,11 @@ const CYCLES: usize = 3000;
 /// Average heap growth per cycle tolerated (allocator bookkeeping, lazily grown buffers).
 const MAX_GROWTH_PER_CYCLE: f64 = 16.0;
 
-const FMUS: [&str; 5] = [
+const FMUS: [&str; 6] = [
     "DrivenTerraWheel",
     "Rover",
     "TerraWheel",
+    "TerrainEstimator",
     "TractionController",
     "Trivial",
 ];

@@ -25,6 +25,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "terramechanics",
             "control",
             "vehicle",
+            "online",
         ],
     ),
     ("offline", &["terramechanics", "control"]),

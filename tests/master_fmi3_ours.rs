@@ -15,12 +15,13 @@ use terrafmu::master::{AnyFmu, FmiVersion};
 use terrafmu::sim::system_ssp::export_ssp;
 use terrafmu::sim::Scenario;
 
-const IDS: [&str; 5] = [
+const IDS: [&str; 6] = [
     "TerraWheel",
     "TractionController",
     "Rover",
     "Trivial",
     "DrivenTerraWheel",
+    "TerrainEstimator",
 ];
 
 /// `target/fmu/<id>.fmu` (FMI 2.0) or `target/fmu3/<id>.fmu` (FMI 3.0).

@@ -274,16 +274,7 @@ impl CoSimModel for DrivenTerraWheel {
     const STATE_VERSION: u16 = 2;
 
     fn instantiate(resources: Option<&Path>, log: &Logger) -> Result<Self, String> {
-        let library = match resources {
-            Some(dir) => SoilLibrary::from_file(dir.join(super::terra_wheel::SOIL_FILE))
-                .map_err(|e| e.to_string())?,
-            None => {
-                log.warning(
-                    "no fmuResourceLocation given: using the soil library built into the binary",
-                );
-                SoilLibrary::builtin()
-            }
-        };
+        let library = super::soil_library(resources, log)?;
         let r = |vr| DRIVEN_TERRA_WHEEL.real_start(vr);
         let soil_name = match start(vr::SOIL, VarType::String) {
             Start::String(s) => s.to_string(),
@@ -427,10 +418,7 @@ impl CoSimModel for DrivenTerraWheel {
     fn set_integer(&mut self, r: u32, value: i32) -> Result<(), String> {
         let s = &mut self.snap;
         match r {
-            vr::LUG_COUNT => {
-                s.wheel.lug_count =
-                    u32::try_from(value).map_err(|_| format!("lug_count = {value} is negative"))?
-            }
+            vr::LUG_COUNT => s.wheel.lug_count = super::lug_count(value)?,
             vr::MODEL => s.model = ModelKind::from_code(value).map_err(|e| e.to_string())?,
             _ => return Err("not a settable Integer of DrivenTerraWheel".into()),
         }

@@ -36,6 +36,25 @@ macro_rules! soil_vrs {
 }
 pub(crate) use soil_vrs;
 
+/// The file a String parameter `variable` names: an absolute path, or a name in the FMU's
+/// `resources/`.
+fn resource_path(
+    resources: Option<&std::path::Path>,
+    variable: &str,
+    name: &str,
+) -> Result<std::path::PathBuf, String> {
+    let path = std::path::Path::new(name);
+    if path.is_absolute() {
+        return Ok(path.to_path_buf());
+    }
+    match resources {
+        Some(dir) => Ok(dir.join(path)),
+        None => Err(format!(
+            "{variable} = '{name}' is a relative name but no fmuResourceLocation was given; give an absolute path"
+        )),
+    }
+}
+
 /// Reads a wheel FMU's `terrain_map` parameter: a name in the FMU's `resources/` or an
 /// absolute path, with its soils from the FMU's library.
 fn read_terrain_map(
@@ -43,23 +62,39 @@ fn read_terrain_map(
     name: &str,
     library: &crate::terramechanics::SoilLibrary,
 ) -> Result<crate::terramechanics::TerrainMap, String> {
-    let path = std::path::Path::new(name);
-    let path = if path.is_absolute() {
-        path.to_path_buf()
-    } else {
-        let Some(dir) = resources else {
-            return Err(format!(
-                "terrain_map = '{name}' is a relative name but no fmuResourceLocation was given; give an absolute path"
-            ));
-        };
-        dir.join(path)
-    };
+    let path = resource_path(resources, "terrain_map", name)?;
     crate::terramechanics::TerrainMap::from_file(&path, library).map_err(|e| e.to_string())
+}
+
+/// A wheel FMU's `lug_count` Integer as the wheel's count.
+fn lug_count(value: i32) -> Result<u32, String> {
+    u32::try_from(value).map_err(|_| format!("lug_count = {value} is negative"))
+}
+
+/// The soil library of an FMU: its `resources/soils.toml`, or the one built into the binary
+/// (with a warning) when the environment gave no resource location.
+fn soil_library(
+    resources: Option<&std::path::Path>,
+    log: &crate::fmi::Logger,
+) -> Result<crate::terramechanics::SoilLibrary, String> {
+    use crate::terramechanics::SoilLibrary;
+    match resources {
+        Some(dir) => {
+            SoilLibrary::from_file(dir.join(terra_wheel::SOIL_FILE)).map_err(|e| e.to_string())
+        }
+        None => {
+            log.warning(
+                "no fmuResourceLocation given: using the soil library built into the binary",
+            );
+            Ok(SoilLibrary::builtin())
+        }
+    }
 }
 
 pub mod driven_terra_wheel;
 pub mod rover;
 pub mod terra_wheel;
+pub mod terrain_estimator;
 pub mod traction_controller;
 pub mod trivial;
 
@@ -72,6 +107,7 @@ pub static REGISTRY: &[FmuEntry] = &[
     FmuEntry::of::<rover::RoverFmu>(),
     FmuEntry::of::<trivial::Trivial>(),
     FmuEntry::of::<driven_terra_wheel::DrivenTerraWheel>(),
+    FmuEntry::of::<terrain_estimator::TerrainEstimatorFmu>(),
 ];
 
 crate::export_fmi2!(REGISTRY);
@@ -220,7 +256,8 @@ mod tests {
 
 #[cfg(test)]
 mod mapping_tests {
-    //! Every variable of the Rover and TractionController descriptions is mapped by their
+    //! Every variable of the Rover, TractionController, DrivenTerraWheel and TerrainEstimator
+    //! descriptions is mapped by their
     //! Rust files: readable after instantiation, and every parameter and input settable to
     //! its start value (one definition — the XML — and the mapping agree).
     use crate::fmi2::description::{Causality, Start, VarType};
@@ -267,5 +304,6 @@ mod mapping_tests {
         check::<super::rover::RoverFmu>();
         check::<super::traction_controller::TractionControllerFmu>();
         check::<super::driven_terra_wheel::DrivenTerraWheel>();
+        check::<super::terrain_estimator::TerrainEstimatorFmu>();
     }
 }

@@ -486,15 +486,7 @@ impl CoSimModel for TerraWheel {
     const STEP_DERIVATIVES: bool = true;
 
     fn instantiate(resources: Option<&Path>, log: &Logger) -> Result<Self, String> {
-        let library = match resources {
-            Some(dir) => SoilLibrary::from_file(dir.join(SOIL_FILE)).map_err(|e| e.to_string())?,
-            None => {
-                log.warning(
-                    "no fmuResourceLocation given: using the soil library built into the binary",
-                );
-                SoilLibrary::builtin()
-            }
-        };
+        let library = super::soil_library(resources, log)?;
         let d = Self::DESCRIPTION;
         let r = |vr| d.real_start(vr);
         // The soil named by the XML start; set_string below re-resolves it the same way.
@@ -621,10 +613,7 @@ impl CoSimModel for TerraWheel {
 
     fn set_integer(&mut self, r: u32, value: i32) -> Result<(), String> {
         match r {
-            vr::LUG_COUNT => {
-                self.wheel.lug_count =
-                    u32::try_from(value).map_err(|_| format!("lug_count = {value} is negative"))?
-            }
+            vr::LUG_COUNT => self.wheel.lug_count = super::lug_count(value)?,
             vr::MODEL => self.model = ModelKind::from_code(value).map_err(|e| e.to_string())?,
             _ => return Err("not a settable Integer of TerraWheel".into()),
         }

@@ -28,6 +28,17 @@ pub fn load_wheel() -> Fmu {
     Fmu::load(wheel_fmu_path()).expect("load TerraWheel.fmu")
 }
 
+/// The built FMI 2.0 `target/fmu/<name>.fmu`, loaded; fails when it is missing.
+pub fn load_fmu(name: &str) -> Fmu {
+    let p = target_dir().join("fmu").join(format!("{name}.fmu"));
+    assert!(
+        p.is_file(),
+        "{} is missing: run `cargo run -p fmu-build --release` first",
+        p.display()
+    );
+    Fmu::load(p).unwrap()
+}
+
 pub const LOAD: u32 = 0;
 pub const OMEGA: u32 = 1;
 pub const VELOCITY: u32 = 2;

@@ -41,10 +41,11 @@ fn fuzz3(id: &str) {
 }
 
 /// The FMUs fuzzed here; `every_fmu_of_the_repository_is_fuzzed` keeps the list complete.
-const FUZZED: [&str; 5] = [
+const FUZZED: [&str; 6] = [
     "DrivenTerraWheel",
     "Rover",
     "TerraWheel",
+    "TerrainEstimator",
     "TractionController",
     "Trivial",
 ];
@@ -71,6 +72,11 @@ fn fuzz_rover() {
 #[test]
 fn fuzz_terra_wheel() {
     fuzz3("TerraWheel");
+}
+
+#[test]
+fn fuzz_terrain_estimator() {
+    fuzz3("TerrainEstimator");
 }
 
 #[test]

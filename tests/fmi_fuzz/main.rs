@@ -33,10 +33,11 @@ fn fuzz2(id: &str) {
 }
 
 /// The FMUs fuzzed here; `every_fmu_of_the_repository_is_fuzzed` keeps the list complete.
-const FUZZED: [&str; 5] = [
+const FUZZED: [&str; 6] = [
     "DrivenTerraWheel",
     "Rover",
     "TerraWheel",
+    "TerrainEstimator",
     "TractionController",
     "Trivial",
 ];
@@ -60,6 +61,11 @@ fn fuzz_rover() {
 #[test]
 fn fuzz_terra_wheel() {
     fuzz2("TerraWheel");
+}
+
+#[test]
+fn fuzz_terrain_estimator() {
+    fuzz2("TerrainEstimator");
 }
 
 #[test]
