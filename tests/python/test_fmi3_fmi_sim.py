@@ -13,7 +13,7 @@ from fmpy import read_model_description
 from conftest import run_checked, target_dir
 from wheel_cases import ATOL, H, N, RTOL, write_input_csv
 
-MODELS = ["TerraWheel", "DrivenTerraWheel", "TractionController", "Rover", "Trivial"]
+MODELS = ["TerraWheel", "DrivenTerraWheel", "TractionController", "TerrainEstimator", "Rover", "Trivial"]
 
 
 def fmi_sim_binary():

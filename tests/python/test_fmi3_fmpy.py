@@ -9,7 +9,7 @@ from fmpy.validation import validate_fmu
 from conftest import target_dir
 from wheel_cases import H, N, structured_input
 
-MODELS = ["TerraWheel", "DrivenTerraWheel", "TractionController", "Rover", "Trivial"]
+MODELS = ["TerraWheel", "DrivenTerraWheel", "TractionController", "TerrainEstimator", "Rover", "Trivial"]
 
 
 def fmus(model):

@@ -1,4 +1,4 @@
-"""Rover, TractionController and DrivenTerraWheel pass `fmpy validate` with no problem, and
+"""Rover, TractionController, DrivenTerraWheel and TerrainEstimator pass `fmpy validate` with no problem, and
 fmpy simulates each alone (Co-Simulation) without error."""
 import subprocess
 import sys
@@ -10,7 +10,7 @@ from fmpy import simulate_fmu
 
 from conftest import target_dir
 
-FMUS = ["Rover", "TractionController", "DrivenTerraWheel"]
+FMUS = ["Rover", "TractionController", "DrivenTerraWheel", "TerrainEstimator"]
 
 
 def fmu(name):
