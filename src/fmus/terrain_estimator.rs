@@ -206,23 +206,13 @@ impl TerrainEstimatorFmu {
         let Some(o) = self.observation() else {
             return Some(0.0);
         };
-        if let Some(&(p, value, std)) = SOIL_OUTPUTS.iter().find(|&&(_, v, s)| v == r || s == r) {
-            let identified = o.terrain.parameters.iter().find(|e| e.0 == p);
-            return Some(match identified {
-                Some(&(_, x, sd, _, _)) => {
-                    if r == value {
-                        x
-                    } else {
-                        sd
-                    }
-                }
+        if let Some(&(p, value, _)) = SOIL_OUTPUTS.iter().find(|&&(_, v, s)| v == r || s == r) {
+            let (x, sd) = match o.terrain.parameters.iter().find(|e| e.0 == p) {
+                Some(&(_, x, sd, _, _)) => (x, sd),
                 // not identified (no sinkage sensor): the prior's value, no spread
-                None if r == value => p.of(&o.terrain.soil),
-                None => {
-                    debug_assert_eq!(r, std);
-                    0.0
-                }
-            });
+                None => (p.of(&o.terrain.soil), 0.0),
+            };
+            return Some(if r == value { x } else { sd });
         }
         let sp = &o.setpoint;
         Some(match r {

@@ -516,10 +516,10 @@ impl CoSimModel for TractionControllerFmu {
             }
             None => None,
         };
-        let mut next = ctrl.clone();
-        if let Some(p) = params {
-            next = TractionController::restore(p, *ctrl.state());
-        }
+        let mut next = match params {
+            Some(p) => TractionController::restore(p, *ctrl.state()),
+            None => ctrl.clone(),
+        };
         match next.step(&m, h, enable) {
             Ok(cmd) => {
                 let before = self.snap.out;
