@@ -412,6 +412,14 @@ impl TractionController {
         &self.state
     }
 
+    /// Replace the optimum the controller holds (validated); the state is kept. An online
+    /// stage calls this every step with the optimum of the soil it has identified.
+    pub fn set_setpoint(&mut self, setpoint: Setpoint) -> Result<(), ControlError> {
+        setpoint.validate()?;
+        self.params.setpoint = setpoint;
+        Ok(())
+    }
+
     pub fn set_state(&mut self, state: ControllerState) {
         self.state = state;
     }

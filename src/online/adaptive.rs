@@ -8,8 +8,8 @@
 //! requirement (the grade's), the slip of the largest DTR where none does.
 //!
 //! A new optimum is adopted as the target only when the identification is confident
-//! (every parameter's spread below `confidence` times its prior's, not re-learning after
-//! a detected change) and it differs from the held target by more than the hysteresis
+//! (the optimum's standard deviation, through the estimate's sigma soils, at most
+//! `optimum_confidence`; not re-learning after a detected change) and it differs from the held target by more than the hysteresis
 //! (in s*, or relatively in T*, DP*); the held setpoint then moves to the target as a
 //! convex blend whose slip changes by at most `slip_rate` per second and which takes at
 //! least `transition_time`.
@@ -183,9 +183,10 @@ pub struct AdaptiveSetpointConfig {
     pub slip_hysteresis: f64,
     /// … and within this relative change of T* and DP* (–) is ignored
     pub value_hysteresis: f64,
-    /// the identification counts as confident when every parameter's standard deviation
-    /// is at most this fraction of its prior's
-    pub confidence: f64,
+    /// a new optimum is adopted when its slip's standard deviation — the spread of the
+    /// optima of the estimate's sigma soils — is at most this (–): a parameter the data
+    /// cannot pin down but the optimum does not depend on does not hold adaptation back
+    pub optimum_confidence: f64,
 }
 
 impl AdaptiveSetpointConfig {
@@ -201,7 +202,7 @@ impl AdaptiveSetpointConfig {
             transition_time: 1.0,
             slip_hysteresis: 0.01,
             value_hysteresis: 0.03,
-            confidence: 1.0 / 3.0,
+            optimum_confidence: 0.02,
         }
     }
 
@@ -242,7 +243,14 @@ impl AdaptiveSetpointConfig {
             10.0,
             "[0, 10]",
         )?;
-        in_range(p, "confidence", self.confidence, 0.0, 1.0, "[0, 1]")
+        in_range(
+            p,
+            "optimum_confidence",
+            self.optimum_confidence,
+            0.0,
+            1.0,
+            "[0, 1]",
+        )
     }
 }
 
@@ -259,6 +267,8 @@ pub struct AdaptiveSetpoint {
     progress: f64,
     since_recompute: f64,
     adoptions: u64,
+    /// the optimum's standard deviation at the last recompute (∞ before the first)
+    spread: f64,
 }
 
 impl AdaptiveSetpoint {
@@ -276,6 +286,7 @@ impl AdaptiveSetpoint {
             progress: 1.0,
             since_recompute: f64::INFINITY,
             adoptions: 0,
+            spread: f64::INFINITY,
         })
     }
 
@@ -285,6 +296,17 @@ impl AdaptiveSetpoint {
 
     pub fn target(&self) -> Setpoint {
         self.target
+    }
+
+    /// The optimum's standard deviation (–) at the last recompute: ∞ before the first,
+    /// while re-learning, or where an optimum fails.
+    pub fn spread(&self) -> f64 {
+        self.spread
+    }
+
+    /// The identification pins the optimum down: its spread is within the confidence.
+    pub fn settled(&self) -> bool {
+        self.spread <= self.config.optimum_confidence
     }
 
     /// How many new optima have been adopted.
@@ -299,10 +321,19 @@ impl AdaptiveSetpoint {
         let c = self.config;
         let dt = if dt.is_finite() { dt.max(0.0) } else { 0.0 };
         self.since_recompute += dt;
-        let confident = !estimate.relearning && estimate.largest_std_ratio <= c.confidence;
-        if confident && self.since_recompute >= c.recompute_interval {
+        if self.since_recompute >= c.recompute_interval {
             self.since_recompute = 0.0;
-            if let Ok(new) = optimum(&c.wheel, &estimate.soil, c.load, c.objective) {
+            self.spread = if estimate.relearning {
+                f64::INFINITY
+            } else {
+                self.optimum_spread(estimate)
+            };
+            let confident = self.spread <= c.optimum_confidence;
+            let new = match confident {
+                true => optimum(&c.wheel, &estimate.soil, c.load, c.objective),
+                false => Err(OnlineError::Parse(String::new())),
+            };
+            if let Ok(new) = new {
                 if new.validate().is_ok() && self.differs(&new) {
                     self.from = self.held;
                     self.target = new;
@@ -323,6 +354,21 @@ impl AdaptiveSetpoint {
             self.held = blend(&self.from, &self.target, self.progress);
         }
         self.held
+    }
+
+    /// The standard deviation of s* over the estimate's sigma soils (∞ if an optimum
+    /// fails there).
+    pub fn optimum_spread(&self, estimate: &TerrainEstimate) -> f64 {
+        let c = &self.config;
+        let slip = |soil: &Soil| optimum(&c.wheel, soil, c.load, c.objective).map(|s| s.slip);
+        let mut var = 0.0;
+        for (plus, minus) in &estimate.sigma_soils {
+            match (slip(plus), slip(minus)) {
+                (Ok(a), Ok(b)) => var += (0.5 * (a - b)).powi(2),
+                _ => return f64::INFINITY,
+            }
+        }
+        var.sqrt()
     }
 
     fn differs(&self, new: &Setpoint) -> bool {

@@ -54,7 +54,8 @@ impl TerrainParameter {
         }
     }
 
-    pub(super) fn to_internal(self, v: f64) -> f64 {
+    /// The estimator's internal coordinate of a physical value (see the variants).
+    pub fn to_internal(self, v: f64) -> f64 {
         match self {
             TerrainParameter::Cohesion => v / 1000.0,
             TerrainParameter::FrictionAngle => v.tan(),

@@ -76,6 +76,10 @@ pub struct TerrainEstimate {
     /// every estimated parameter's standard deviation (internal coordinate) at most
     /// this fraction of its prior's
     pub largest_std_ratio: f64,
+    /// the soils one standard deviation either side along each principal direction of
+    /// the covariance (x ± column k of its Cholesky factor, projected into the box): what
+    /// a quantity computed from the soil varies by, as an unscented transform sees it
+    pub sigma_soils: Vec<(Soil, Soil)>,
 }
 
 /// The parameter filter. Deterministic.
@@ -455,6 +459,38 @@ impl TerrainEstimator {
             change_statistic: self.change_statistic,
             relearning: self.holdoff_left > 0.0,
             largest_std_ratio: self.largest_std_ratio(),
+            sigma_soils: self.sigma_soils(),
         }
+    }
+
+    /// See [`TerrainEstimate::sigma_soils`].
+    fn sigma_soils(&self) -> Vec<(Soil, Soil)> {
+        let n = self.n;
+        // Cholesky P = L Lᵀ; a pivot that rounding made non-positive drops its direction.
+        let mut l = [[0.0; MAX_PARAMETERS]; MAX_PARAMETERS];
+        for j in 0..n {
+            let d = self.p[j][j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
+            if d <= 0.0 {
+                continue;
+            }
+            l[j][j] = d.sqrt();
+            for i in j + 1..n {
+                let v = self.p[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
+                l[i][j] = v / l[j][j];
+            }
+        }
+        (0..n)
+            .map(|k| {
+                let (mut plus, mut minus) = (self.x, self.x);
+                for i in 0..n {
+                    plus[i] += l[i][k];
+                    minus[i] -= l[i][k];
+                }
+                (
+                    self.soil_of(&self.project(&plus)),
+                    self.soil_of(&self.project(&minus)),
+                )
+            })
+            .collect()
     }
 }

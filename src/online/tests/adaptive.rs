@@ -82,13 +82,20 @@ fn the_setpoint_follows_the_soil_with_rate_limit_and_hysteresis() {
     let start = optimum(&wheel, &lete, load, objective).unwrap();
     let mut a = AdaptiveSetpoint::new(cfg, start).unwrap();
     let fresh = TerrainEstimator::new(config(dry)).unwrap().estimate();
-    // the prior's spread: not confident
+    // the prior's spread: the optima of its sigma soils are far apart, not confident
     assert_eq!(fresh.largest_std_ratio, 1.0);
     a.update(1.0, &fresh);
     assert_eq!((a.adoptions(), a.setpoint()), (0, start));
+    assert!(a.spread() > 0.05 && !a.settled(), "{}", a.spread());
+    // a tight covariance: sigma soils a hair either side of the estimate
+    let nudge = |f: f64| crate::terramechanics::Soil {
+        friction_angle: dry.friction_angle * f,
+        ..dry
+    };
     let confident = crate::online::TerrainEstimate {
         largest_std_ratio: 0.1,
         relearning: false,
+        sigma_soils: vec![(nudge(1.0 + 1e-4), nudge(1.0 - 1e-4))],
         ..fresh.clone()
     };
     let relearning = crate::online::TerrainEstimate {
