@@ -29,7 +29,10 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ),
     ("offline", &["terramechanics", "control"]),
     ("online", &["terramechanics", "control"]),
-    ("sim", &["terramechanics", "control", "vehicle", "master"]),
+    (
+        "sim",
+        &["terramechanics", "control", "vehicle", "master", "online"],
+    ),
     (
         "cli",
         &[

@@ -1,6 +1,7 @@
 //! `terrafmu run`: the main job — rover + wheels + traction controllers on a scenario,
 //! CSV + PNG + a short summary (or one JSON object with `--json`).
 
+use crate::sim::online::{OnlineSpec, SetpointMode};
 use crate::sim::scenario::SetpointSource;
 use crate::sim::{plot, write_csv, Scenario, SoilSpec, Summary, System};
 use clap::Args;
@@ -51,6 +52,32 @@ pub struct RunArgs {
     /// Print only the summary, as one JSON object on stdout (messages go to stderr)
     #[arg(long)]
     pub json: bool,
+    /// Drive from sensors (the scenario's `[online]` table, or the default sensors): the
+    /// controller's setpoint `fixed` (the offline optimum), `adaptive` (the identified
+    /// soil's) or `oracle` (the true soil's); engine direct
+    #[arg(long, value_enum)]
+    pub online: Option<OnlineMode>,
+    /// Seed of the sensor noise of an online run
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+/// `--online`: where the setpoint of an online run comes from.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OnlineMode {
+    Fixed,
+    Adaptive,
+    Oracle,
+}
+
+impl From<OnlineMode> for SetpointMode {
+    fn from(m: OnlineMode) -> Self {
+        match m {
+            OnlineMode::Fixed => SetpointMode::Fixed,
+            OnlineMode::Adaptive => SetpointMode::Adaptive,
+            OnlineMode::Oracle => SetpointMode::Oracle,
+        }
+    }
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -104,13 +131,41 @@ pub fn fmu_dir(given: Option<&Path>) -> Result<PathBuf, String> {
 }
 
 /// The scenario of the arguments: file or built-in, then `--soil`, `--setpoint`, `--step`.
+/// `--online` and `--seed` then set the online table's mode and sensor seed.
 pub fn scenario_of(args: &RunArgs) -> Result<Scenario, String> {
-    scenario_from(
+    let scenario = scenario_from(
         args.scenario.as_deref(),
         args.soil.clone(),
         args.setpoint.clone(),
         args.step,
-    )
+    )?;
+    with_online(scenario, args.online.map(SetpointMode::from), args.seed)
+}
+
+/// The scenario with its `[online]` table (the default one if it has none) set to `mode`
+/// and the sensor seed `seed`; unchanged when both are absent.
+pub fn with_online(
+    mut scenario: Scenario,
+    mode: Option<SetpointMode>,
+    seed: Option<u64>,
+) -> Result<Scenario, String> {
+    if mode.is_none() && seed.is_none() {
+        return Ok(scenario);
+    }
+    if seed.is_some() && mode.is_none() && scenario.online.is_none() {
+        return Err(format!(
+            "{}: --seed sets the sensor noise of an online run: give --online MODE or an [online] table",
+            scenario.name
+        ));
+    }
+    let spec = scenario.online.get_or_insert_with(OnlineSpec::default);
+    if let Some(m) = mode {
+        spec.setpoint = m;
+    }
+    if let Some(seed) = seed {
+        spec.sensors.seed = seed;
+    }
+    Ok(scenario)
 }
 
 /// A scenario file (or the built-in default) with a soil, a setpoint file and a step put in.
@@ -229,7 +284,7 @@ pub fn run(args: RunArgs) -> Result<(), String> {
 
 /// The summary as one JSON object (SI units, the unit in each key).
 pub fn summary_json(s: &Summary) -> String {
-    serde_json::json!({
+    let mut j = serde_json::json!({
         "scenario": s.scenario,
         "controlled": s.controlled,
         "engine": s.engine,
@@ -246,8 +301,11 @@ pub fn summary_json(s: &Summary) -> String {
         "stall_alarm": s.stall_alarm,
         "stalled": s.stalled,
         "immobilised_at_s": s.immobilised_at,
-    })
-    .to_string()
+    });
+    if let Some(o) = &s.online {
+        j["online"] = serde_json::json!(o);
+    }
+    j.to_string()
 }
 
 fn print_summary(s: &Summary) {
@@ -277,6 +335,30 @@ fn print_summary(s: &Summary) {
         s.high_sinkage_samples,
         if s.stall_alarm { "yes" } else { "no" }
     );
+    if let Some(o) = &s.online {
+        let opt =
+            |v: Option<f64>, unit: &str| v.map_or("never".into(), |v| format!("{v:.2} {unit}"));
+        println!(
+            "  online            setpoint {}, slip estimate RMS {:.4} (max {:.3}), soil changes detected {}",
+            o.setpoint_mode.name(),
+            o.slip_estimate_rms,
+            o.slip_estimate_max,
+            o.changes_detected
+        );
+        println!(
+            "  identification    final error {:.3} (c, phi, K relative {:+.3}, {:+.3}, {:+.3}), converged after {}",
+            o.final_estimation_error,
+            o.final_relative_error[0],
+            o.final_relative_error[1],
+            o.final_relative_error[2],
+            opt(o.convergence_time, "s")
+        );
+        println!(
+            "  energy per metre  {} over the run, {} after convergence",
+            opt(o.energy_per_metre, "J/m"),
+            opt(o.energy_per_metre_converged, "J/m")
+        );
+    }
     if let Some(t) = s.immobilised_at {
         println!("  IMMOBILISED       at t = {t:.3} s (a wheel sank to its limit)");
     } else if s.stalled {

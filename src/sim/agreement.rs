@@ -126,6 +126,7 @@ mod tests {
             stall_alarm: false,
             stalled,
             immobilised_at: None,
+            online: None,
         }
     }
 

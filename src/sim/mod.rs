@@ -13,6 +13,7 @@
 //! shown by halving h (docs/control.md).
 
 pub mod agreement;
+pub mod online;
 pub mod overrides;
 pub mod plot;
 pub mod scenario;
@@ -21,6 +22,7 @@ pub mod system_ssp;
 pub use scenario::{ControlMode, Scenario, SoilSpec, TerrainPatch};
 
 use crate::control::{Command, Measurement, TractionController};
+use crate::online::Truth;
 use crate::terramechanics::{Soil, TerraError, Wheel};
 use crate::vehicle::integrate::linearly_implicit_step;
 use crate::vehicle::soil_contact::SoilContact;
@@ -59,6 +61,8 @@ pub struct Sample {
     pub phase: [i32; N_WHEELS],
     pub alarm: [bool; N_WHEELS],
     pub motor_energy: f64,
+    /// the online stage's figures, in an online run
+    pub online: Option<online::OnlineSample>,
 }
 
 /// Figures of one run, computed the same way from the recorded samples by both engines.
@@ -97,6 +101,9 @@ pub struct Summary {
     pub stalled: bool,
     /// time at which a wheel could no longer carry its load (sank to its limit), if it did
     pub immobilised_at: Option<f64>,
+    /// the online stage's figures, in an online run
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub online: Option<online::OnlineSummary>,
 }
 
 /// Mean speed below which a rover counts as stalled over the last [`STALL_WINDOW`] (m/s).
@@ -138,6 +145,7 @@ pub struct System {
     controllers: Vec<TractionController>,
     mode: ControlMode,
     slip_setpoint: f64,
+    online: Option<online::OnlineStage>,
 }
 
 /// The mechanical state: [ω1..ω4, v, x, motor energy].
@@ -164,6 +172,15 @@ impl System {
         let controllers = (0..N_WHEELS)
             .map(|_| TractionController::new(params))
             .collect::<Result<Vec<_>, _>>()?;
+        let online = match &scenario.online {
+            Some(spec) => Some(online::OnlineStage::new(
+                scenario,
+                spec,
+                &soils,
+                params.setpoint,
+            )?),
+            None => None,
+        };
         Ok(System {
             scenario: scenario.clone(),
             wheel,
@@ -176,6 +193,7 @@ impl System {
                 ControlMode::Open
             },
             slip_setpoint: params.setpoint.slip,
+            online,
         })
     }
 
@@ -212,6 +230,8 @@ impl System {
         let mut stall = false;
         let mut immobilised_at = None;
         let wheel = self.wheel;
+        let mut omega_before: [f64; N_WHEELS] = std::array::from_fn(|i| x[i]);
+        let mut alarm = [false; N_WHEELS];
         for k in 0..=n {
             let t = k as f64 * h;
             let grade = rp.grade.at(x[X]);
@@ -232,6 +252,7 @@ impl System {
                 phase: [0; N_WHEELS],
                 alarm: [false; N_WHEELS],
                 motor_energy: x[E],
+                online: None,
             };
             // The communication point: the contact at the current state, the measurements.
             let mut stuck = false;
@@ -256,25 +277,64 @@ impl System {
                 sample.drawbar_pull[i] = fade * forces.drawbar_pull;
                 sample.sinkage[i] = state.sinkage;
                 sample.phase[i] = state.slip_phase.code();
-                let cmd: Command = self.controllers[i].step(
-                    &Measurement {
-                        omega: x[i],
-                        speed: x[V],
-                        load: Some(loads[i]),
-                        drawbar_pull: Some(fade * forces.drawbar_pull),
-                        torque: Some(applied),
-                        slip: Some(state.slip),
-                    },
-                    h,
-                    true,
-                )?;
-                sample.alarm[i] = cmd.high_sinkage_alarm;
-                stall |= cmd.stall_alarm;
-                command[i] = match self.mode {
-                    ControlMode::Closed => cmd.torque,
-                    ControlMode::Open => self.scenario.open_loop_torque,
+                let (measurement, dt) = match &mut self.online {
+                    None => (
+                        Measurement {
+                            omega: x[i],
+                            speed: x[V],
+                            load: Some(loads[i]),
+                            drawbar_pull: Some(fade * forces.drawbar_pull),
+                            torque: Some(applied),
+                            slip: Some(state.slip),
+                        },
+                        Some(h),
+                    ),
+                    Some(stage) => {
+                        let truth = Truth {
+                            time: t,
+                            wheel_angle: 0.0,
+                            position: x[X],
+                            speed: x[V],
+                            acceleration: accel,
+                            pitch: grade,
+                            torque: applied,
+                            sinkage: state.sinkage,
+                            drawbar_pull: fade * forces.drawbar_pull,
+                        };
+                        let sensed =
+                            stage.sense(i, h, truth, (omega_before[i], x[i]), loads[i], &soil)?;
+                        self.controllers[i].set_setpoint(sensed.setpoint)?;
+                        (
+                            Measurement {
+                                omega: sensed.omega,
+                                speed: sensed.speed,
+                                load: Some(loads[i]),
+                                drawbar_pull: sensed.drawbar_pull,
+                                torque: sensed.torque,
+                                slip: Some(sensed.slip),
+                            },
+                            sensed.control_step,
+                        )
+                    }
                 };
+                if let Some(dt) = dt {
+                    let cmd: Command = self.controllers[i].step(&measurement, dt, true)?;
+                    alarm[i] = cmd.high_sinkage_alarm;
+                    stall |= cmd.stall_alarm;
+                    command[i] = match self.mode {
+                        ControlMode::Closed => cmd.torque,
+                        ControlMode::Open => self.scenario.open_loop_torque,
+                    };
+                }
+                sample.alarm[i] = alarm[i];
             }
+            if let Some(stage) = &self.online {
+                let at: [f64; N_WHEELS] = std::array::from_fn(|i| x[X] + rp.wheel_offset(i));
+                let o = online::OnlineSample::of(stage, &at, &sample.load, &sample.slip);
+                sample.slip_setpoint = o.slip_setpoint.iter().sum::<f64>() / N_WHEELS as f64;
+                sample.online = Some(o);
+            }
+            omega_before = std::array::from_fn(|i| x[i]);
             if stuck {
                 immobilised_at = Some(t);
                 samples.push(sample);
@@ -318,7 +378,7 @@ impl System {
             .map(|c| c.state().high_sinkage_entries)
             .sum::<u32>();
         let _ = alarms;
-        let summary = summarize(
+        let mut summary = summarize(
             &self.scenario,
             self.mode == ControlMode::Closed,
             "direct",
@@ -327,6 +387,15 @@ impl System {
             stall,
             immobilised_at,
         );
+        if let Some(stage) = &self.online {
+            summary.online = Some(online::OnlineSummary::of(
+                stage,
+                &self.scenario,
+                &self.soils,
+                &self.rover,
+                &samples,
+            ));
+        }
         Ok(Run { samples, summary })
     }
 
@@ -406,8 +475,9 @@ pub fn summarize(
             high += 1;
         }
         if s.time >= scenario.settling_time {
-            for &x in &s.slip {
-                let e = (x - s.slip_setpoint).abs();
+            for (i, &x) in s.slip.iter().enumerate() {
+                let setpoint = s.online.map_or(s.slip_setpoint, |o| o.slip_setpoint[i]);
+                let e = (x - setpoint).abs();
                 sum += e;
                 n += 1;
                 max_err = max_err.max(e);
@@ -440,6 +510,7 @@ pub fn summarize(
         stall_alarm,
         stalled,
         immobilised_at,
+        online: None,
     }
 }
 
@@ -469,6 +540,14 @@ pub fn write_csv(samples: &[Sample], w: impl std::io::Write) -> Result<(), csv::
             head.push(format!("wheel{i}_{col}"));
         }
     }
+    let online = samples.first().is_some_and(|s| s.online.is_some());
+    if online {
+        for i in 1..=N_WHEELS {
+            for col in online::OnlineSample::COLUMNS {
+                head.push(format!("wheel{i}_{col}"));
+            }
+        }
+    }
     out.write_record(&head)?;
     for s in samples {
         let mut row = vec![
@@ -491,6 +570,12 @@ pub fn write_csv(samples: &[Sample], w: impl std::io::Write) -> Result<(), csv::
                 s.phase[i].to_string(),
                 (s.alarm[i] as i32).to_string(),
             ]);
+        }
+        if online {
+            let o = s.online.unwrap_or_else(online::OnlineSample::missing);
+            for i in 0..N_WHEELS {
+                row.extend(o.row(i));
+            }
         }
         out.write_record(&row)?;
     }

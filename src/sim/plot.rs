@@ -22,25 +22,7 @@ pub fn plot_run(samples: &[Sample], title: &str, png: &Path, font: &Path) -> Res
     if samples.len() < 2 {
         return Err("nothing to plot: fewer than two samples".into());
     }
-    let bytes = std::fs::read(font).map_err(|e| format!("font {}: {e}", font.display()))?;
-    // plotters keeps fonts for the process lifetime: leaking the bytes is the intended use.
-    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-    plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| {
-        format!(
-            "font {}: not a usable TrueType/OpenType font",
-            font.display()
-        )
-    })?;
-    let root = BitMapBackend::new(png, (1200, 1500)).into_drawing_area();
-    let e = |e: &dyn std::fmt::Display| e.to_string();
-    root.fill(&WHITE).map_err(|x| e(&x))?;
-    let root = root.titled(title, ("sans-serif", 26)).map_err(|x| e(&x))?;
-    let panels = root.split_evenly((6, 1));
-    let t0 = samples[0].time;
-    let t1 = samples[samples.len() - 1].time.max(t0 + 1e-9);
-
-    type Series<'a> = Vec<(String, RGBColor, Vec<(f64, f64)>, bool)>;
-    let per_wheel = |f: &dyn Fn(&Sample, usize) -> f64| -> Series<'_> {
+    let per_wheel = |f: &dyn Fn(&Sample, usize) -> f64| -> Series {
         (0..N_WHEELS)
             .map(|i| {
                 (
@@ -92,10 +74,52 @@ pub fn plot_run(samples: &[Sample], title: &str, png: &Path, font: &Path) -> Res
             per_wheel(&|s, i| s.phase[i] as f64 + 0.04 * i as f64),
         ),
     ];
+    draw_panels(title, png, font, (1200, 1500), figures)
+}
+
+/// One curve: its legend name, colour, points (x, y) and whether it is dashed.
+pub type Series = Vec<(String, RGBColor, Vec<(f64, f64)>, bool)>;
+
+/// Panels stacked top to bottom, time on each x axis; a panel whose label starts with
+/// "phase" gets the slip phases' fixed y range.
+pub fn draw_panels(
+    title: &str,
+    png: &Path,
+    font: &Path,
+    size: (u32, u32),
+    figures: Vec<(&str, Series)>,
+) -> Result<(), String> {
+    let bytes = std::fs::read(font).map_err(|e| format!("font {}: {e}", font.display()))?;
+    // plotters keeps fonts for the process lifetime: leaking the bytes is the intended use.
+    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+    plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| {
+        format!(
+            "font {}: not a usable TrueType/OpenType font",
+            font.display()
+        )
+    })?;
+    let (mut t0, mut t1) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (_, series) in &figures {
+        for (_, _, pts, _) in series {
+            for &(t, _) in pts {
+                t0 = t0.min(t);
+                t1 = t1.max(t);
+            }
+        }
+    }
+    if !(t0.is_finite() && t1.is_finite()) {
+        return Err("nothing to plot".into());
+    }
+    let t1 = t1.max(t0 + 1e-9);
+    let root = BitMapBackend::new(png, size).into_drawing_area();
+    let e = |e: &dyn std::fmt::Display| e.to_string();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let root = root.titled(title, ("sans-serif", 26)).map_err(|x| e(&x))?;
+    let panels = root.split_evenly((figures.len(), 1));
     for (area, (label, series)) in panels.iter().zip(figures) {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for (_, _, pts, _) in &series {
-            for &(_, y) in pts {
+            for &(_, y) in pts.iter().filter(|p| p.1.is_finite()) {
                 lo = lo.min(y);
                 hi = hi.max(y);
             }
@@ -122,6 +146,7 @@ pub fn plot_run(samples: &[Sample], title: &str, png: &Path, font: &Path) -> Res
             .map_err(|x| e(&x))?;
         let multi = series.len() > 1;
         for (name, color, pts, dashed) in series {
+            let pts: Vec<(f64, f64)> = pts.into_iter().filter(|p| p.1.is_finite()).collect();
             let style = ShapeStyle::from(&color).stroke_width(if dashed { 1 } else { 2 });
             let drawn = if dashed {
                 chart.draw_series(DashedLineSeries::new(pts, 6, 4, style))

@@ -99,6 +99,10 @@ pub struct Scenario {
     #[serde(default)]
     pub controller: ControllerParams,
     pub setpoint: SetpointSource,
+    /// sensors, slip fusion, soil identification and the setpoint mode (docs/online.md
+    /// §6); absent: the controller reads the true slip, torque and pull
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub online: Option<super::online::OnlineSpec>,
     /// directory of the scenario file (relative setpoint paths), not part of the file
     #[serde(skip)]
     pub base_dir: Option<PathBuf>,
@@ -371,13 +375,16 @@ fn argmax_slip(
 /// The soil of the patch a contact at track position `x` is on (the first patch extends
 /// to −∞).
 pub fn soil_at(patches: &[(f64, Soil)], x: f64) -> &Soil {
-    let mut soil = &patches[0].1;
-    for (from, s) in patches {
-        if x >= *from {
-            soil = s;
-        }
-    }
-    soil
+    &patches[patch_index(patches, x)].1
+}
+
+/// Index of the patch a contact at track position `x` is on (the first patch extends
+/// to −∞).
+pub fn patch_index(patches: &[(f64, Soil)], x: f64) -> usize {
+    patches
+        .iter()
+        .rposition(|(from, _)| x >= *from)
+        .unwrap_or(0)
 }
 
 /// A soil by name from the library, or as given.

@@ -52,6 +52,14 @@ pub fn system_of(
     controlled: bool,
 ) -> Result<(Components, Vec<Connection>), SimError> {
     scenario.validate()?;
+    if scenario.online.is_some() {
+        // The FMU system has no sensor models to look at the wheels; the estimator FMU is
+        // driven by a user's own sensors or signals.
+        return Err(SimError::Scenario(
+            "an [online] scenario (sensor models, slip fusion, soil identification) runs on the direct engine (--engine direct)"
+                .into(),
+        ));
+    }
     if scenario.terrain.len() > 2 {
         return Err(SimError::Scenario(
             "the FMU system supports at most two terrain patches (DrivenTerraWheel's soil and soil_after)"
@@ -370,6 +378,7 @@ pub fn samples_from_system(
             phase: [0; N_WHEELS],
             alarm: [false; N_WHEELS],
             motor_energy: 0.0,
+            online: None,
         };
         let mut stuck = false;
         for i in 0..N_WHEELS {
