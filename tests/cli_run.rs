@@ -105,3 +105,80 @@ fn bad_run_options_are_one_line_errors() {
         assert!(err.starts_with("terrafmu: error:"), "{args:?}: {err}");
     }
 }
+
+/// `--online MODE --seed N`: the run is driven from sensors, its JSON carries the online
+/// figures and its CSV the estimates; on the FMU engine it is refused by name; `--seed`
+/// alone is refused.
+#[test]
+fn online_runs_report_the_estimates() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = terrafmu()
+        .arg("run")
+        .arg(scenario("flat"))
+        .args(["--engine", "direct", "--online", "adaptive", "--seed", "4"])
+        .args(["--no-plot", "--json", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["online"]["setpoint_mode"], "adaptive");
+    assert!(j["online"]["slip_estimate_rms"].as_f64().unwrap() < 0.05);
+    let csv = std::fs::read_to_string(dir.path().join("flat.csv")).unwrap();
+    let head = csv.lines().next().unwrap();
+    for col in [
+        "wheel1_estimated_slip",
+        "wheel4_optimum_slip",
+        "wheel2_friction_angle_deg",
+    ] {
+        assert!(head.split(',').any(|c| c == col), "{col} in {head}");
+    }
+    for (args, needle) in [
+        (
+            vec!["--engine", "fmu", "--online", "fixed"],
+            "direct engine",
+        ),
+        (vec!["--engine", "direct", "--seed", "3"], "--online MODE"),
+    ] {
+        let out = terrafmu()
+            .arg("run")
+            .arg(scenario("flat"))
+            .args(args)
+            .args(["--no-plot", "--out"])
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains(needle), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
+}
+
+/// `terrafmu online`: every scenario × mode × seed runs; the per-run and summary tables
+/// have a row each; the plot is written.
+#[test]
+fn the_online_study_writes_its_tables_and_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = terrafmu()
+        .arg("online")
+        .arg(scenario("flat"))
+        .args(["--seeds", "2", "--jobs", "2", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let runs = std::fs::read_to_string(dir.path().join("online_runs.csv")).unwrap();
+    assert_eq!(runs.lines().count(), 1 + 3 * 2, "{runs}");
+    let summary = std::fs::read_to_string(dir.path().join("online_summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + 3, "{summary}");
+    assert!(String::from_utf8_lossy(&out.stdout).contains("| flat | oracle | 2 |"));
+    assert!(dir.path().join("online_flat.png").is_file());
+}

@@ -4,6 +4,7 @@
 mod batch;
 mod cosim;
 pub mod identify;
+mod online;
 pub mod optimize;
 mod run;
 pub mod sweep;
@@ -42,6 +43,8 @@ enum Command {
     Identify(identify::IdentifyArgs),
     /// Multiobjective wheel design by NSGA-II over the closed form (or a test problem)
     Optimize(optimize::OptimizeArgs),
+    /// The online stage's study: scenarios × setpoint fixed / adaptive / oracle × noise seeds, figures and plots
+    Online(online::OnlineArgs),
 }
 
 /// The command tree as parsed: every value-taking option accepts negative numbers
@@ -160,6 +163,7 @@ pub fn main() -> ExitCode {
         Command::Cosim(args) => cosim::run(args),
         Command::Identify(a) => identify::run(a),
         Command::Optimize(a) => optimize::run_cli(a),
+        Command::Online(a) => online::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
