@@ -154,3 +154,29 @@ fn online_scenarios_refuse_what_they_cannot_do() {
     let e = toml::from_str::<Scenario>(&text).err().unwrap().to_string();
     assert!(e.contains("clairvoyant"), "{e}");
 }
+
+/// `prior_soil`: the soil assumed offline gives the fixed setpoint (its optimum by the
+/// scenario's rule) and the identification's starting point.
+#[test]
+fn the_prior_soil_sets_the_fixed_setpoint() {
+    let mut sc = online(scenario("soil_change"), SetpointMode::Fixed, 1);
+    sc.online.as_mut().unwrap().prior_soil =
+        Some(terrafmu::sim::SoilSpec::Named("dry-sand".into()));
+    sc.duration = 2.0;
+    let r = run(&sc);
+    let dry = terrafmu::terramechanics::SoilLibrary::builtin()
+        .get("dry-sand")
+        .unwrap();
+    let expected = terrafmu::online::adaptive::optimum(
+        &sc.wheel,
+        &dry,
+        sc.nominal_load(),
+        terrafmu::online::Objective::MaxTractiveEfficiency { max_slip: 0.4 },
+    )
+    .unwrap()
+    .slip;
+    let held = r.samples.last().unwrap().online.unwrap().optimum_slip;
+    assert!(held.iter().all(|&s| s == expected), "{held:?} {expected}");
+    let first = r.samples[0].online.unwrap();
+    assert!((first.friction_angle[0] - dry.friction_angle).abs() < 1e-12);
+}
