@@ -27,7 +27,9 @@
   <UnitDefinitions>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
     <Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
@@ -149,6 +151,10 @@
       <Boolean start="true"/></ScalarVariable>
     <!-- 46 --><ScalarVariable name="terrain_interval" valueReference="113" causality="parameter" variability="fixed" initial="exact" description="Interval of the soil identification (s), on the samples that arrived in it">
       <Real unit="s" start="0.01" min="1e-05" max="10"/></ScalarVariable>
+    <!-- 47 --><ScalarVariable name="wheel_inertia" valueReference="114" causality="parameter" variability="fixed" initial="exact" description="Spin inertia J of the wheel with motor and gearbox reflected to it (kg.m2): the soil torque is measured_torque less J domega/dt and wheel_damping*omega; 0, 0 = measured_torque is the soil torque">
+      <Real unit="kg.m2" start="0" min="0" max="10000"/></ScalarVariable>
+    <!-- 48 --><ScalarVariable name="wheel_damping" valueReference="115" causality="parameter" variability="fixed" initial="exact" description="Viscous bearing and gearbox loss (N.m.s/rad), taken off measured_torque with wheel_inertia">
+      <Real unit="N.m.s/rad" start="0" min="0" max="10000"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

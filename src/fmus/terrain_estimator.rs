@@ -86,6 +86,9 @@ struct Snapshot {
     initial_setpoint_file: String,
     adapt: bool,
     terrain_interval: f64,
+    /// J (kg·m²) and b (N·m·s/rad) of the spin correction
+    wheel_inertia: f64,
+    wheel_damping: f64,
     inputs: [f64; 8],
     run: Option<Running>,
 }
@@ -156,6 +159,8 @@ impl TerrainEstimatorFmu {
             ObserverConfig::for_sensors(&sensors, s.wheel, prior, s.nominal_load, self.objective());
         config.adapt = s.adapt;
         config.terrain_interval = s.terrain_interval;
+        config.wheel_inertia = s.wheel_inertia;
+        config.wheel_damping = s.wheel_damping;
         config.validate().map_err(|e| e.to_string())?;
         let prior_optimum = config.prior_optimum().map_err(|e| {
             format!(
@@ -278,6 +283,8 @@ impl CoSimModel for TerrainEstimatorFmu {
                 initial_setpoint_file: string_start(vr::INITIAL_SETPOINT_FILE)?,
                 adapt: true,
                 terrain_interval: r(vr::TERRAIN_INTERVAL),
+                wheel_inertia: r(vr::WHEEL_INERTIA),
+                wheel_damping: r(vr::WHEEL_DAMPING),
                 inputs: INPUTS.map(r),
                 run: None,
             },
@@ -298,6 +305,8 @@ impl CoSimModel for TerrainEstimatorFmu {
             vr::MAX_SLIP => s.max_slip,
             vr::REQUIRED_DYNAMIC_TRACTION_RATIO => s.required_dynamic_traction_ratio,
             vr::TERRAIN_INTERVAL => s.terrain_interval,
+            vr::WHEEL_INERTIA => s.wheel_inertia,
+            vr::WHEEL_DAMPING => s.wheel_damping,
             other => return self.output(other),
         })
     }
@@ -347,6 +356,8 @@ impl CoSimModel for TerrainEstimatorFmu {
             vr::MAX_SLIP => s.max_slip = value,
             vr::REQUIRED_DYNAMIC_TRACTION_RATIO => s.required_dynamic_traction_ratio = value,
             vr::TERRAIN_INTERVAL => s.terrain_interval = value,
+            vr::WHEEL_INERTIA => s.wheel_inertia = value,
+            vr::WHEEL_DAMPING => s.wheel_damping = value,
             _ => return Err("not a settable Real of TerrainEstimator".into()),
         }
         Ok(())

@@ -36,7 +36,7 @@ RECORD_EVERY = 100
 # The loop's instruments: a visual ground speed quantised to 1 mm/s (a constant speed then
 # repeats its value legitimately; an unquantised noisy channel that repeats is taken for
 # stuck), the pull, and the sinkage to 0.1 mm, with which the pressure-sinkage pair is
-# identified well enough for the setpoint to adapt (docs/online.md §6).
+# identified well enough for the setpoint to adapt (docs/online.md §8).
 SENSORS = """seed = 5
 [encoder]
 counts_per_revolution = 65536
