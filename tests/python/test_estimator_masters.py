@@ -7,10 +7,13 @@ torque, pull and sinkage, and a TractionController with `use_measured_slip` and
 `use_setpoint_inputs` that regulates the estimator's slip estimate to the estimator's
 setpoint (its seven setpoint_* outputs wired one-to-one to the setpoint_*_input inputs).
 Written as an SSP system here, run by our Rust master (`terrafmu system run`), libcosimpy and
-ecospy, which must agree within the system tolerance of test_system_masters.py. Held at one
-slip and one load the loop gives the identification too little excitation to become
-confident, so the setpoint must stay the prior's (tests/terrain_estimator_fmu.rs checks the
-adaptation under a swept excitation).
+ecospy. They must agree within the system tolerance of test_system_masters.py until the
+estimator first adopts a new setpoint: adoption is a threshold decision on the
+identification's spread, which the wheels' round-off can move by a step, and at one slip
+and one load the identification is poorly conditioned, so after it the masters' soil
+estimates part; their held setpoints must end equal. The setpoint must move from the
+lete-sand optimum to near the dry-sand one, with the controller holding the estimated slip
+at it.
 """
 import shutil
 import subprocess
@@ -184,17 +187,20 @@ def loop(terrafmu_bin, tmp_path_factory):
     return ssp, np.genfromtxt(csv, delimiter=",", names=True, deletechars="")
 
 
-def test_the_controller_holds_the_estimated_slip_at_the_estimators_setpoint(loop):
+# the max-TE optimum slips of the two soils at 36.75 N (docs/online.md §4)
+PRIOR_OPTIMUM, DRY_SAND_OPTIMUM = 0.1000, 0.1487
+
+
+def test_the_controller_holds_the_estimated_slip_at_the_adapted_setpoint(loop):
     _, ours = loop
-    late = ours["time"] >= 5.0
+    late = ours["time"] >= DURATION - 20.0
     s = ours["est.setpoint_slip"]
-    # the lete-sand optimum (docs/online.md §4), held: one operating point identifies no soil
-    assert np.all(s == s[0]) and abs(s[0] - 0.100) < 1e-3, s
-    assert np.all(np.abs(ours["ctrl.slip_error"][late]) < 1e-4)
-    assert np.all(np.abs(ours["est.estimated_slip"][late] - ours["wheel.slip"][late]) < 1e-3)
-    assert np.all(np.abs(ours["wheel.slip"][late] - s[0]) < 1e-3)
-    # the identification moved off the prior's cohesion (1300 Pa)
-    assert ours["est.estimated_cohesion"][-1] < 1200.0
+    assert abs(s[0] - PRIOR_OPTIMUM) < 1e-3 and abs(s[-1] - DRY_SAND_OPTIMUM) < 0.01, s
+    # within the observer's probing around the setpoint, which resumes whenever the optimum's
+    # spread grows (the sweep is at zero at the recorded instants)
+    assert np.all(np.abs(ours["ctrl.slip_error"][late]) < 0.01)
+    assert np.all(np.abs(ours["est.estimated_slip"][late] - ours["wheel.slip"][late]) < 0.01)
+    assert np.all(np.abs(ours["wheel.slip"][late] - s[late]) < 0.01)
 
 
 @pytest.mark.parametrize("master", ["libcosim", "ecos"])
@@ -206,8 +212,14 @@ def test_rust_master_and_third_party_master_agree_on_the_loop(loop, master):
     else:
         theirs = run_ecos(ssp, COLUMNS, STEP, steps)
     assert theirs.shape[0] == len(ours) - 1
+    s = ours["est.setpoint_slip"]
+    adopted = ours["time"][int(np.argmax(s != s[0]))]
+    assert adopted > 0, "the setpoint never changed"
+    early = ours["time"][1:] < adopted
+    j = COLUMNS.index("est.setpoint_slip")
+    assert abs(theirs[-1, j] - s[-1]) < 1e-3, (theirs[-1, j], s[-1])
     for j, c in enumerate(COLUMNS):
-        a, b = ours[c][1:], theirs[:, j]
+        a, b = ours[c][1:][early], theirs[:, j][early]
         assert np.all(np.isfinite(a)) and np.all(np.isfinite(b)), c
         excess = np.abs(a - b) - (AGREEMENT_ABS + AGREEMENT_REL * np.abs(a))
         k = int(np.argmax(excess))
