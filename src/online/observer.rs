@@ -147,7 +147,7 @@ impl ObserverConfig {
 }
 
 /// What the chain knows after a step.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Observation {
     pub slip: SlipEstimate,
     pub terrain: TerrainEstimate,
@@ -156,12 +156,13 @@ pub struct Observation {
     /// the standard deviation of the identified soil's optimum slip (–), ∞ before the
     /// first recompute or while re-learning; below the adaptive setpoint's confidence the
     /// probing stops
+    #[serde(with = "super::serde_f64")]
     pub optimum_spread: f64,
 }
 
 /// The three stages for one wheel. Deterministic: the same readings give the same
-/// observations.
-#[derive(Debug, Clone)]
+/// observations. Serializable: read back, it continues bit for bit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WheelObserver {
     config: ObserverConfig,
     slip: SlipFilter,
@@ -177,7 +178,7 @@ pub struct WheelObserver {
 }
 
 /// dω/dt from the filtered encoder speed at its samples, low-passed.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 struct SpinAcceleration {
     /// the previous sample's (time, filtered ω)
     last: Option<(f64, f64)>,
@@ -186,7 +187,7 @@ struct SpinAcceleration {
 
 /// Samples of the identification's channels that arrived since its last update; the
 /// newest of each is used.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 struct Pending {
     torque: Option<f64>,
     drawbar_pull: Option<f64>,
