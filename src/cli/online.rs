@@ -480,13 +480,8 @@ fn plot_study(
             (0..crate::vehicle::N_WHEELS)
                 .map(|i| {
                     curve(
-                        ["front left", "front right", "rear left", "rear right"][i],
-                        [
-                            RGBColor(31, 119, 180),
-                            RGBColor(255, 127, 14),
-                            RGBColor(44, 160, 44),
-                            RGBColor(214, 39, 40),
-                        ][i],
+                        crate::sim::plot::NAMES[i],
+                        crate::sim::plot::COLORS[i],
                         a,
                         &|s| online(s).estimation_error[i],
                         false,

@@ -328,7 +328,9 @@ impl System {
                 }
                 sample.alarm[i] = alarm[i];
             }
-            if let Some(stage) = &self.online {
+            let recorded = stuck || k % every == 0 || k == n;
+            if let (Some(stage), true) = (&self.online, recorded) {
+                // only for a recorded sample: the figures cost two closed-form solves a wheel
                 let at: [f64; N_WHEELS] = std::array::from_fn(|i| x[X] + rp.wheel_offset(i));
                 let o = online::OnlineSample::of(stage, &at, &sample.load, &sample.slip);
                 sample.slip_setpoint = o.slip_setpoint.iter().sum::<f64>() / N_WHEELS as f64;
@@ -341,7 +343,7 @@ impl System {
                 break;
             }
             counter.observe(&sample.phase);
-            if k % every == 0 || k == n {
+            if recorded {
                 samples.push(sample);
             }
             if k == n {

@@ -9,13 +9,14 @@ use std::path::Path;
 /// Default font: Debian's `fonts-dejavu-core`.
 pub const DEFAULT_FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
-const COLORS: [RGBColor; N_WHEELS] = [
+/// One colour and name per wheel, in wheel order.
+pub const COLORS: [RGBColor; N_WHEELS] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
     RGBColor(214, 39, 40),
 ];
-const NAMES: [&str; N_WHEELS] = ["front left", "front right", "rear left", "rear right"];
+pub const NAMES: [&str; N_WHEELS] = ["front left", "front right", "rear left", "rear right"];
 
 /// Plot errors are reported as text (plotters' error types are generic over the backend).
 pub fn plot_run(samples: &[Sample], title: &str, png: &Path, font: &Path) -> Result<(), String> {
